@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(facerig VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(FACERIG_BUILD_TESTS "Build the unit tests" ON)
+option(FACERIG_BUILD_BENCH "Build the benchmarks" ON)
+option(FACERIG_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+# Every dependency comes from Debian (tools/setup.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+set(FACERIG_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-missing-field-initializers)
+
+# libfacerig: everything but the CLI front end.
+file(GLOB FACERIG_LIB_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/src/*/*.cpp)
+list(FILTER FACERIG_LIB_SOURCES EXCLUDE REGEX "/src/app/")
+add_library(facerig STATIC ${FACERIG_LIB_SOURCES} ${FACERIG_TMP_SOURCES})
+target_include_directories(facerig PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_compile_options(facerig PRIVATE ${FACERIG_WARNINGS})
+target_link_libraries(facerig PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog
+  PRIVATE embree nanoflann::nanoflann TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader_double PkgConfig::STB)
+set_target_properties(facerig PROPERTIES OUTPUT_NAME facerig POSITION_INDEPENDENT_CODE ON)
+target_compile_definitions(facerig PUBLIC FACERIG_VERSION="${PROJECT_VERSION}")
+
+# The CLI: one translation unit includes CLI11 (it is slow to compile).
+file(GLOB FACERIG_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp)
+add_executable(facerig_cli ${FACERIG_APP_SOURCES})
+set_target_properties(facerig_cli PROPERTIES OUTPUT_NAME facerig)
+target_compile_options(facerig_cli PRIVATE ${FACERIG_WARNINGS})
+target_link_libraries(facerig_cli PRIVATE facerig CLI11::CLI11)
+
+if(FACERIG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FACERIG_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(FACERIG_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

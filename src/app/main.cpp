@@ -1,0 +1,78 @@
+// facerig: the command-line front end. Parsing only; each verb lives in verbs.cpp.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <spdlog/spdlog.h>
+
+#include "app/verbs.h"
+#include "core/error.h"
+
+using namespace facerig::app;
+
+int main(int argc, char** argv) {
+  CLI::App app{"facerig " FACERIG_VERSION
+               ": real 3D face scans into faces that move, speak and exaggerate"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", FACERIG_VERSION);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "Print debug messages");
+
+  SampleArgs sample;
+  auto* s = app.add_subcommand("sample", "Write a synthetic sample subject (neutral + 6 expressions, range-scan-like meshes with textures and facerig-48 landmarks)");
+  s->add_option("-o,--output", sample.out, "Subject folder to write")->required();
+  s->add_option("--seed", sample.seed, "Seed of the identity, motion and noise")->capture_default_str();
+  s->add_flag("--quiet", sample.quiet, "No progress output");
+
+  auto* lm = app.add_subcommand("landmarks", "Landmark files: convert and check");
+  lm->require_subcommand(1);
+  FromIbugArgs from;
+  auto* fi = lm->add_subcommand("from-ibug68", "Make facerig-48 landmarks from 68 iBUG points in 3D ('N x y z' lines) on a mesh");
+  fi->add_option("mesh", from.mesh, "The mesh the points lie on")->required();
+  fi->add_option("ibug68", from.ibug, "Text file of 'N x y z' lines, N the iBUG number")->required();
+  fi->add_option("-o,--output", from.out, "facerig-48 landmark file to write")->required();
+  fi->add_flag("--quiet", from.quiet, "No progress output");
+  CheckLandmarksArgs check;
+  auto* ck = lm->add_subcommand("check", "Validate a facerig-48 landmark file, and that it lies on a mesh");
+  ck->add_option("landmarks", check.landmarks, "facerig-48 landmark file")->required();
+  ck->add_option("mesh", check.mesh, "Mesh the landmarks must lie on (within 0.05 h)");
+
+  ConvertArgs conv;
+  auto* cv = app.add_subcommand("convert", "Convert a mesh between OBJ, PLY and GLB (vertex order kept)");
+  cv->add_option("input", conv.in, "Mesh to read (.obj .ply .glb .gltf)")->required();
+  cv->add_option("-o,--output", conv.out, "Mesh to write (.obj .ply .glb)")->required();
+  cv->add_option("--gltf-mesh", conv.gltf_mesh, "glTF input: mesh or node name");
+  cv->add_option("--morph-target", conv.morph_target, "glTF input: apply this morph target at weight 1");
+  cv->add_option("--units", conv.units, "Units of the input (mm cm dm m), recorded in GLB output");
+  cv->add_flag("--ascii", conv.ascii, "PLY output in ASCII");
+  bool conv_quiet = false;
+  cv->add_flag("--quiet", conv_quiet, "No progress output");
+
+  InfoArgs info;
+  auto* in = app.add_subcommand("info", "Describe a mesh, landmark file, .pts file or subject folder (validating it)");
+  in->add_option("path", info.path, "File or subject folder")->required();
+  in->add_flag("--json", info.json, "One line of JSON");
+
+  DemoArgs demo;
+  auto* dm = app.add_subcommand("demo", "Run the whole pipeline on built-in sample data");
+  dm->add_option("-o,--output", demo.out, "Output folder")->capture_default_str();
+  dm->add_option("--seed", demo.seed, "Seed of the sample subject")->capture_default_str();
+  dm->add_flag("--quiet", demo.quiet, "No progress output");
+
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::warn);
+  spdlog::set_pattern("%l: %v");
+  try {
+    if (*s) return run_sample(sample);
+    if (*fi) return run_landmarks_from_ibug68(from);
+    if (*ck) return run_landmarks_check(check);
+    if (*cv) return run_convert(conv);
+    if (*in) return run_info(info);
+    if (*dm) return run_demo(demo);
+  } catch (const facerig::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,20 @@
+// A progress counter on the terminal (stderr); silent with --quiet or when not a tty.
+#pragma once
+#include <string>
+
+namespace facerig::app {
+
+class Progress {
+ public:
+  Progress(std::string label, int total, bool quiet);
+  ~Progress();
+  void update(int done);
+
+ private:
+  std::string label_;
+  int total_;
+  bool show_;
+  bool drawn_ = false;
+};
+
+}  // namespace facerig::app

@@ -1,0 +1,177 @@
+#include "app/verbs.h"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "app/progress.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "geometry/mesh_query.h"
+#include "io/gltf.h"
+#include "io/mesh_io.h"
+#include "io/subject.h"
+#include "landmarks/facerig48.h"
+#include "landmarks/ibug68.h"
+#include "landmarks/pts.h"
+#include "sample/sample_face.h"
+
+namespace facerig::app {
+namespace fs = std::filesystem;
+
+namespace {
+void print_written(const std::vector<fs::path>& paths) {
+  for (const auto& p : paths) std::printf("wrote %s\n", p.string().c_str());
+}
+}  // namespace
+
+int run_sample(const SampleArgs& a) {
+  Progress progress("sample", 7, a.quiet);
+  sample::SampleOptions opt;
+  opt.seed = a.seed;
+  const auto written = sample::write_sample_subject(a.out, opt, [&](int done, int) { progress.update(done); });
+  print_written(written);
+  return 0;
+}
+
+int run_landmarks_from_ibug68(const FromIbugArgs& a) {
+  const Mesh mesh = io::read_mesh(a.mesh);
+  const landmarks::Ibug68 ibug = landmarks::read_ibug68(a.ibug);
+  const geometry::MeshQuery scan(mesh.V, mesh.F);
+  const auto conv = landmarks::landmarks_from_ibug68(ibug, scan, a.ibug.string());
+  // A result far off the mesh means the points and the mesh do not belong together.
+  landmarks::check_on_surface(conv.landmarks, scan, a.ibug.string() + " on " + a.mesh.string());
+  nlohmann::json how = nlohmann::json::object();
+  for (int i = 0; i < landmarks::kCount; ++i)
+    how[std::string(landmarks::names()[i])] =
+        conv.how[i] == landmarks::Construction::given ? "ibug"
+        : conv.how[i] == landmarks::Construction::ray ? "ray" : "closest";
+  landmarks::write_landmarks(a.out, conv.landmarks,
+                             {{"source", {{"mesh", a.mesh.string()}, {"ibug68", a.ibug.string()}}},
+                              {"constructed_how", how}});
+  print_written({a.out});
+  return 0;
+}
+
+int run_landmarks_check(const CheckLandmarksArgs& a) {
+  const auto l = landmarks::read_landmarks(a.landmarks);
+  const double h = landmarks::face_size(l);
+  std::printf("%s: 48 landmarks, face size h = %.4g\n", a.landmarks.string().c_str(), h);
+  if (!a.mesh.empty()) {
+    const Mesh mesh = io::read_mesh(a.mesh, {.load_texture = false});
+    const geometry::MeshQuery q(mesh.V, mesh.F);
+    landmarks::check_on_surface(l, q, a.landmarks.string() + " on " + a.mesh.string());
+    double worst = 0;
+    int worst_i = 0;
+    for (int i = 0; i < landmarks::kCount; ++i) {
+      const auto c = q.closest_point(l.P.row(i).transpose());
+      if (c && c->distance > worst) worst = c->distance, worst_i = i;
+    }
+    std::printf("all within 0.05 h of %s; farthest: %s at %.4g (%.3f h)\n", a.mesh.string().c_str(),
+                std::string(landmarks::names()[worst_i]).c_str(), worst, worst / h);
+  }
+  return 0;
+}
+
+int run_convert(const ConvertArgs& a) {
+  io::ReadOptions ro;
+  ro.gltf_mesh = a.gltf_mesh;
+  ro.morph_target = a.morph_target;
+  Mesh mesh = io::read_mesh(a.in, ro);
+  if (!a.units.empty()) {
+    metres_per_unit(a.units);  // validates
+    mesh.units = a.units;
+  }
+  io::WriteOptions wo;
+  wo.ply_ascii = a.ascii;
+  print_written(io::write_mesh(a.out, mesh, wo));
+  return 0;
+}
+
+namespace {
+nlohmann::ordered_json mesh_info(const Mesh& m) {
+  nlohmann::ordered_json j;
+  j["vertices"] = m.V.rows();
+  j["triangles"] = m.F.rows();
+  j["texture_coordinates"] = m.TC.rows();
+  j["uv_per_vertex"] = m.has_per_vertex_uv();
+  j["vertex_colours"] = m.VC.rows() > 0;
+  j["texture"] = m.texture.empty() ? nlohmann::ordered_json(nullptr)
+                                   : nlohmann::ordered_json({m.texture.width, m.texture.height, m.texture.channels});
+  const auto b = bounds(m.V);
+  j["bounds_min"] = {b(0, 0), b(0, 1), b(0, 2)};
+  j["bounds_max"] = {b(1, 0), b(1, 1), b(1, 2)};
+  j["units"] = m.units;
+  nlohmann::ordered_json t = nlohmann::ordered_json::array();
+  for (const auto& mt : m.targets) t.push_back(mt.name);
+  j["morph_targets"] = t;
+  return j;
+}
+}  // namespace
+
+int run_info(const InfoArgs& a) {
+  std::error_code ec;
+  nlohmann::ordered_json j;
+  const std::string ext = extension_of(a.path);
+  if (fs::is_directory(a.path, ec) || a.path.filename() == "subject.json") {
+    const io::Subject s = io::read_subject(a.path);
+    j["subject"] = s.name;
+    j["units"] = s.units;
+    for (const auto& e : s.captures) {
+      const io::Capture c = io::load_capture(s, e);
+      auto mi = mesh_info(c.mesh);
+      mi["face_size_h"] = landmarks::face_size(c.landmarks);
+      j["captures"][e.name] = mi;
+    }
+  } else if (ext == ".json") {
+    const auto l = landmarks::read_landmarks(a.path);
+    j["convention"] = "facerig-48";
+    j["landmarks"] = landmarks::kCount;
+    j["face_size_h"] = landmarks::face_size(l);
+  } else if (ext == ".pts") {
+    const auto p = landmarks::read_pts(a.path);
+    j["points"] = p.P.rows();
+    j["ibug_first"] = p.ibug.front();
+  } else {
+    j = mesh_info(io::read_mesh(a.path));
+  }
+  std::printf("%s\n", a.json ? j.dump().c_str() : j.dump(2).c_str());
+  return 0;
+}
+
+int run_demo(const DemoArgs& a) {
+  std::printf("facerig demo: everything below runs on facerig's own sample data\n\n");
+  std::printf("1. sample subject (synthetic face, neutral + 6 expressions, range-scan-like)\n");
+  const fs::path subject_dir = a.out / "sample";
+  {
+    Progress progress("   sample", 7, a.quiet);
+    sample::SampleOptions opt;
+    opt.seed = a.seed;
+    sample::write_sample_subject(subject_dir, opt, [&](int done, int) { progress.update(done); });
+  }
+  std::printf("   wrote %s\n\n", (subject_dir / "subject.json").string().c_str());
+
+  std::printf("2. read the subject back and check it\n");
+  const io::Subject s = io::read_subject(subject_dir);
+  std::printf("   %-9s %8s %9s %10s %9s\n", "capture", "vertices", "triangles", "texture", "h (mm)");
+  io::Capture neutral;
+  for (const auto& e : s.captures) {
+    io::Capture c = io::load_capture(s, e);
+    const std::string tex = c.mesh.texture.empty()
+                                ? (c.mesh.texture_name.empty() ? "-" : "(file)")
+                                : std::to_string(c.mesh.texture.width) + "x" + std::to_string(c.mesh.texture.height);
+    std::printf("   %-9s %8lld %9lld %10s %9.1f\n", e.name.c_str(), (long long)c.mesh.V.rows(),
+                (long long)c.mesh.F.rows(), tex.c_str(), landmarks::face_size(c.landmarks));
+    if (e.name == "neutral") neutral = std::move(c);
+  }
+  std::printf("   all 48 landmarks of every capture lie on their scans\n\n");
+
+  std::printf("3. the neutral scan as GLB (metres, units in extras), for any glTF viewer\n");
+  const fs::path glb = a.out / "sample-neutral.glb";
+  io::write_glb(glb, neutral.mesh, {{"source", "facerig sample"}});
+  std::printf("   wrote %s\n\n", glb.string().c_str());
+  std::printf("done: outputs in %s\n", a.out.string().c_str());
+  return 0;
+}
+
+}  // namespace facerig::app

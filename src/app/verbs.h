@@ -1,0 +1,47 @@
+// The CLI verbs, one function each, over plain option structs (main.cpp parses them).
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace facerig::app {
+
+struct SampleArgs {
+  std::filesystem::path out;
+  unsigned seed = 1;
+  bool quiet = false;
+};
+int run_sample(const SampleArgs& args);
+
+struct FromIbugArgs {
+  std::filesystem::path mesh, ibug, out;
+  bool quiet = false;
+};
+int run_landmarks_from_ibug68(const FromIbugArgs& args);
+
+struct CheckLandmarksArgs {
+  std::filesystem::path landmarks, mesh;  // mesh optional
+};
+int run_landmarks_check(const CheckLandmarksArgs& args);
+
+struct ConvertArgs {
+  std::filesystem::path in, out;
+  std::string gltf_mesh, morph_target, units;
+  bool ascii = false;
+};
+int run_convert(const ConvertArgs& args);
+
+struct InfoArgs {
+  std::filesystem::path path;
+  bool json = false;
+};
+int run_info(const InfoArgs& args);
+
+struct DemoArgs {
+  std::filesystem::path out = "demo-out";
+  unsigned seed = 1;
+  bool quiet = false;
+};
+int run_demo(const DemoArgs& args);
+
+}  // namespace facerig::app

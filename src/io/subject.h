@@ -1,0 +1,51 @@
+// A subject directory: one person's captures (shared/design/subject-format.md).
+#pragma once
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "landmarks/facerig48.h"
+
+namespace facerig::io {
+
+/// One entry of subject.json's "expressions".
+struct CaptureEntry {
+  std::string name;                     // "neutral", "joy", "viseme_aa", ...
+  std::filesystem::path mesh;           // resolved against the subject folder
+  std::optional<std::filesystem::path> landmarks;  // a facerig-48 file, or
+  nlohmann::json landmark_vertices;     // {"contour_r1": 1225, ...} (null when absent)
+  std::string gltf_mesh;                // glTF: which mesh
+  std::string morph_target;             // glTF: which morph target, applied at weight 1
+};
+
+struct Subject {
+  std::filesystem::path dir;
+  std::string name;
+  std::string units;                    // mm, cm, dm or m
+  std::vector<CaptureEntry> captures;   // neutral first, then in file order
+
+  const CaptureEntry* find(const std::string& name) const;
+};
+
+/// Reads DIR/subject.json (or the file itself when given) and checks every named file
+/// exists. Errors name the file and the entry.
+Subject read_subject(const std::filesystem::path& dir_or_file);
+
+/// Parses subject.json text; `dir` resolves relative paths, files are not checked.
+Subject parse_subject(std::string_view json_text, const std::filesystem::path& dir,
+                      const std::string& source);
+
+/// A capture loaded: its mesh and its 48 landmarks, checked to lie on the mesh.
+struct Capture {
+  std::string name;
+  Mesh mesh;
+  landmarks::Landmarks landmarks;
+};
+
+/// Reads the mesh and landmarks of one entry. Errors name the file and the entry.
+Capture load_capture(const Subject& subject, const CaptureEntry& entry);
+
+}  // namespace facerig::io

@@ -1,0 +1,61 @@
+// The facerig-48 landmark convention (shared/design/landmarks-48.md): names, order,
+// the landmark JSON file, and its checks.
+#pragma once
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+namespace facerig::geometry {
+class MeshQuery;
+}
+
+namespace facerig::landmarks {
+
+inline constexpr int kCount = 48;
+inline constexpr int kContourCount = 14;  // outer loop: points 0..13
+inline constexpr int kMouthCount = 8;     // inner loop: points 14..21
+
+/// The 48 names in convention order.
+const std::array<std::string_view, kCount>& names();
+
+/// Index of a name in the convention, -1 when unknown.
+int index_of(std::string_view name);
+
+/// The 48 points in convention order, in the mesh's coordinates and units.
+struct Landmarks {
+  Eigen::Matrix<double, kCount, 3> P = Eigen::Matrix<double, kCount, 3>::Zero();
+  Eigen::RowVector3d operator[](int i) const { return P.row(i); }
+};
+
+/// Face size h = |nose_bridge - chin| (iBUG 28 to 9), the unit of every tolerance.
+double face_size(const Landmarks& landmarks);
+
+/// Parses a landmark file's text. A missing, repeated or unknown name, a point that is
+/// not 3 finite numbers, or another convention is refused naming the point.
+Landmarks parse_landmarks(std::string_view json_text, const std::string& source);
+
+/// Reads a landmark file (parse_landmarks on its text).
+Landmarks read_landmarks(const std::filesystem::path& path);
+
+/// {"convention": "facerig-48", "landmarks": {...}} with `extra` keys merged in.
+nlohmann::ordered_json landmarks_to_json(const Landmarks& landmarks,
+                                         const nlohmann::json& extra = nlohmann::json::object());
+
+/// Writes a landmark file atomically.
+void write_landmarks(const std::filesystem::path& path, const Landmarks& landmarks,
+                     const nlohmann::json& extra = nlohmann::json::object());
+
+/// Landmarks from vertex ids of a mesh (subject entries' "landmark_vertices").
+/// V #V by 3. Every one of the 48 names must be present and each id in range.
+Landmarks landmarks_from_vertices(const nlohmann::json& name_to_vertex, const Eigen::MatrixXd& V,
+                                  const std::string& source);
+
+/// Throws when a landmark lies farther than `fraction` * h from the surface, naming the
+/// point and its distance (conventions.md: "off the scan" is 0.05 h).
+void check_on_surface(const Landmarks& landmarks, const geometry::MeshQuery& surface,
+                      const std::string& source, double fraction = 0.05);
+
+}  // namespace facerig::landmarks

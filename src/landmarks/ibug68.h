@@ -1,0 +1,43 @@
+// iBUG-68 points in 3D and their conversion into facerig-48 by the construction rules
+// of shared/design/landmarks-48.md.
+#pragma once
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "landmarks/facerig48.h"
+
+namespace facerig::geometry {
+class MeshQuery;
+}
+
+namespace facerig::landmarks {
+
+/// Up to 68 points; points[k] is iBUG number k + 1 (1-based in files and docs).
+struct Ibug68 {
+  std::array<std::optional<Eigen::Vector3d>, 68> points;
+  std::size_t count() const;
+};
+
+/// Parses "N x y z" lines (N the iBUG number 1..68), '#' starting a comment line.
+Ibug68 parse_ibug68(std::string_view text, const std::string& source);
+Ibug68 read_ibug68(const std::filesystem::path& path);
+
+/// How each of the 48 points was found.
+enum class Construction { given, ray, closest };
+
+struct Conversion {
+  Landmarks landmarks;
+  std::array<Construction, kCount> how{};
+};
+
+/// The 48 landmarks: iBUG points taken as given, constructed points by a frontal ray
+/// from G + 2h z along -z onto `scan` (the closest scan point to G where it misses).
+/// Throws naming every iBUG point the rules need and the file lacks.
+Conversion landmarks_from_ibug68(const Ibug68& ibug, const geometry::MeshQuery& scan,
+                                 const std::string& source);
+
+}  // namespace facerig::landmarks

@@ -1,0 +1,104 @@
+#include "test_support.h"
+
+#include <array>
+#include <cstdio>
+#include <mutex>
+#include <cmath>
+#include <fstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace facerig::test {
+namespace fs = std::filesystem;
+
+fs::path shared_data() {
+  const fs::path p = fs::path(FACERIG_SOURCE_DIR).parent_path() / "shared" / "data";
+  std::error_code ec;
+  return fs::is_directory(p, ec) ? p : fs::path();
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::path(FACERIG_BINARY_DIR) / "test-scratch" / name;
+  std::error_code ec;
+  fs::remove_all(p, ec);
+  fs::create_directories(p);
+  return p;
+}
+
+CliResult run_cli(const std::string& args) {
+  CliResult r;
+  const std::string cmd = std::string("'") + FACERIG_CLI + "' " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+Mesh grid_mesh(int n) {
+  Mesh m;
+  m.V.resize(n * n, 3);
+  m.TC.resize(n * n, 2);
+  m.VC.resize(n * n, 3);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const int i = y * n + x;
+      m.V.row(i) << 10.0 * x + 0.125, 10.0 * y - 3.5, 2.0 * std::sin(x + 0.3 * y);
+      m.TC.row(i) << x / double(n - 1), y / double(n - 1);
+      m.VC.row(i) << x / double(n - 1), y / double(n - 1), 0.5;
+    }
+  m.F.resize(2 * (n - 1) * (n - 1), 3);
+  int f = 0;
+  for (int y = 0; y + 1 < n; ++y)
+    for (int x = 0; x + 1 < n; ++x) {
+      const int a = y * n + x, b = a + 1, c = a + n, d = c + 1;
+      m.F.row(f++) << a, b, d;
+      m.F.row(f++) << a, d, c;
+    }
+  m.FTC = m.F;
+  m.texture.width = m.texture.height = 8;
+  m.texture.channels = 3;
+  m.texture.pixels.resize(8 * 8 * 3);
+  for (std::size_t i = 0; i < m.texture.pixels.size(); ++i)
+    m.texture.pixels[i] = static_cast<std::uint8_t>((i * 37) % 256);
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(n * n, 3);
+  D.col(2).setConstant(1.5);
+  D(0, 0) = -0.25;
+  m.targets.push_back({"bump", D});
+  m.units = "mm";
+  return m;
+}
+
+fs::path sample_subject() {
+  // Generated once and reused by later test processes while the CLI binary is unchanged:
+  // ctest runs each test in its own process.
+  static fs::path dir = fs::path(FACERIG_BINARY_DIR) / "test-data" / "sample-seed1";
+  static std::once_flag once;
+  std::call_once(once, [] {
+    std::error_code ec;
+    const auto stamp_of_cli = std::to_string(fs::last_write_time(FACERIG_CLI, ec).time_since_epoch().count());
+    const fs::path stamp = dir / ".cli-stamp";
+    std::ifstream in(stamp);
+    std::string old;
+    std::getline(in, old);
+    if (old == stamp_of_cli && fs::exists(dir / "subject.json", ec)) return;
+    // Write beside, then rename: two test processes may race here.
+    const fs::path tmp = dir.string() + ".tmp" + std::to_string(::getpid());
+    fs::remove_all(tmp, ec);
+    const CliResult r = run_cli("sample --quiet --seed 1 -o '" + tmp.string() + "'");
+    if (r.exit_code != 0) {
+      ADD_FAILURE() << "facerig sample failed: " << r.output;
+      return;
+    }
+    std::ofstream(tmp / ".cli-stamp") << stamp_of_cli << "\n";
+    fs::remove_all(dir, ec);
+    fs::rename(tmp, dir, ec);
+    if (ec) fs::remove_all(tmp, ec);  // another process won the race; its copy is as good
+  });
+  return dir;
+}
+
+}  // namespace facerig::test

@@ -1,0 +1,42 @@
+// Helpers shared by the tests: shared-data lookup, scratch folders, running the CLI.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "core/mesh.h"
+
+namespace facerig::test {
+
+
+/// ../shared/data beside the checkout, or an empty path when it is absent.
+std::filesystem::path shared_data();
+
+/// A fresh, empty scratch folder for one test (under the build folder).
+std::filesystem::path scratch(const std::string& name);
+
+struct CliResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+/// Runs the facerig CLI with `args` (a shell-quoted argument string).
+CliResult run_cli(const std::string& args);
+
+/// A small test mesh: an n by n grid (a bumpy sheet, mm), per-vertex UVs, vertex
+/// colours, an 8x8 RGB texture, and one morph target "bump".
+Mesh grid_mesh(int n = 6);
+
+/// The sample subject (`facerig sample --seed 1`), generated once per test run.
+std::filesystem::path sample_subject();
+
+}  // namespace facerig::test
+
+/// Skips the test with a clear message when ../shared/data/<sub> is absent.
+#define FACERIG_REQUIRE_SHARED(sub)                                                    \
+  do {                                                                                 \
+    if (facerig::test::shared_data().empty() ||                                        \
+        !std::filesystem::exists(facerig::test::shared_data() / (sub)))                \
+      GTEST_SKIP() << "skipped: ../shared/data/" << (sub) << " not found";             \
+  } while (0)

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs every Debian package facerig needs to build, test and fuzz, where missing.
+# Safe to run again: it only calls apt-get when something is absent.
+set -euo pipefail
+
+PACKAGES=(
+  # build tools
+  cmake ninja-build g++ pkg-config git
+  # libraries (README.md says what each one does for us)
+  libeigen3-dev libembree-dev libnanoflann-dev libtinygltf-dev libtinyobjloader-dev libstb-dev
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libtbb-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev googletest libbenchmark-dev
+  # fuzzing (libFuzzer and the sanitizers)
+  clang libclang-rt-14-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "facerig setup: installing ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "facerig setup: all ${#PACKAGES[@]} packages present"
+fi
