@@ -55,6 +55,7 @@ MeshQuery::MeshQuery(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
   for (Eigen::Index i = 0, r = 0; i < V.rows(); ++i)
     if (used[i]) U.row(r++) = V.row(i);
   used_vertices_ = std::make_unique<NearestPoints>(U);
+  coordinate_scale_ = U.rows() ? U.cwiseAbs().maxCoeff() : 0.0;
 }
 
 MeshQuery::~MeshQuery() = default;
@@ -131,6 +132,7 @@ struct ClosestSearch {
   Eigen::Vector3d p;
   SurfacePoint best;
   double best_distance;
+  double slack;  // Embree tests spheres in float: radii get this much room
 };
 
 bool closest_point_callback(RTCPointQueryFunctionArguments* args) {
@@ -147,8 +149,8 @@ bool closest_point_callback(RTCPointQueryFunctionArguments* args) {
     s->best.bary = w;
     s->best.point = q;
     s->best.distance = d;
-    // Shrinking the radius lets Embree prune; float rounding is absorbed by a small margin.
-    args->query->radius = static_cast<float>(d * (1 + 1e-6) + 1e-7);
+    // Shrinking the radius lets Embree prune; the slack absorbs its float rounding.
+    args->query->radius = static_cast<float>(d + s->slack);
     return true;
   }
   return false;
@@ -157,16 +159,18 @@ bool closest_point_callback(RTCPointQueryFunctionArguments* args) {
 
 std::optional<SurfacePoint> MeshQuery::closest_point(const Eigen::Vector3d& p,
                                                      double max_distance) const {
-  ClosestSearch search{&V_, &F_, p, {}, std::numeric_limits<double>::infinity()};
+  // Float spacing at these coordinates: a radius below it can miss the very box holding p.
+  const double slack = 8 * std::numeric_limits<float>::epsilon() * (coordinate_scale_ + p.cwiseAbs().maxCoeff());
+  ClosestSearch search{&V_, &F_, p, {}, std::numeric_limits<double>::infinity(), slack};
   RTCPointQuery query;
   query.x = static_cast<float>(p.x());
   query.y = static_cast<float>(p.y());
   query.z = static_cast<float>(p.z());
   query.time = 0;
   // Embree prunes by the radius, so start tight: the nearest used vertex is on the surface.
-  double radius = max_distance;
+  double radius = max_distance + slack;
   if (auto [id, d2] = used_vertices_->nearest(p); id >= 0)
-    radius = std::min(radius, std::sqrt(d2) * (1 + 1e-6) + 1e-6);
+    radius = std::min(radius, std::sqrt(d2) + slack);
   query.radius = std::isfinite(radius) ? static_cast<float>(radius)
                                        : std::numeric_limits<float>::infinity();
   RTCPointQueryContext context;

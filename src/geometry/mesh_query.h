@@ -47,6 +47,7 @@ class MeshQuery {
   std::unique_ptr<Scene> scene_;
   // Vertices used by a face: the nearest one bounds the search radius of closest_point.
   std::unique_ptr<NearestPoints> used_vertices_;
+  double coordinate_scale_ = 0;  // largest |coordinate|, for float rounding margins
 };
 
 /// Closest point on triangle (a, b, c) to p; returns barycentric weights of a, b, c.

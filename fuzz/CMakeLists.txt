@@ -1,0 +1,32 @@
+# libFuzzer targets, one per reader (FACERIG_BUILD_FUZZ=ON; clang only). tools/fuzz.sh
+# builds and runs them; tests/fuzz/fuzz_replay_test.cpp replays fuzz/corpus/ in the tests.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "FACERIG_BUILD_FUZZ=ON needs clang and libFuzzer (libclang-rt-14-dev): "
+                      "configure a separate build folder with CC=clang CXX=clang++")
+endif()
+
+# Every report is fatal, so libFuzzer stops and keeps the input.
+set(FACERIG_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+
+# The library is what is fuzzed: sanitizers plus libFuzzer's coverage. Whatever links it
+# (fuzzers, CLI, tests in this build folder) links the sanitizer runtimes.
+target_compile_options(facerig PRIVATE ${FACERIG_SANITIZE} -fsanitize=fuzzer-no-link)
+target_link_options(facerig INTERFACE ${FACERIG_SANITIZE})
+
+# The entry functions, compiled once for all targets.
+add_library(facerig_fuzz_entry OBJECT fuzz_entry.cpp)
+target_link_libraries(facerig_fuzz_entry PUBLIC facerig)
+target_compile_options(facerig_fuzz_entry PRIVATE ${FACERIG_WARNINGS} ${FACERIG_SANITIZE}
+                       -fsanitize=fuzzer-no-link)
+
+set(FACERIG_FUZZ_READERS obj ply glb landmarks pts ibug68 subject)
+set(FACERIG_FUZZERS)
+foreach(reader IN LISTS FACERIG_FUZZ_READERS)
+  add_executable(${reader}_fuzz ${reader}_fuzz.cpp)
+  target_compile_options(${reader}_fuzz PRIVATE ${FACERIG_WARNINGS} ${FACERIG_SANITIZE} -fsanitize=fuzzer)
+  target_link_options(${reader}_fuzz PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${reader}_fuzz PRIVATE facerig_fuzz_entry facerig)
+  list(APPEND FACERIG_FUZZERS ${reader}_fuzz)
+endforeach()
+# `ninja facerig_fuzzers` builds them all without the CLI.
+add_custom_target(facerig_fuzzers DEPENDS ${FACERIG_FUZZERS})

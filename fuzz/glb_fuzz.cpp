@@ -1,0 +1,6 @@
+// libFuzzer target: io::parse_glb (GLB bytes, texture decoding on). Run with tools/fuzz.sh glb.
+#include "fuzz_entry.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  return facerig::fuzz::fuzz_glb(data, size);
+}

@@ -1,0 +1,6 @@
+// libFuzzer target: landmarks::parse_landmarks (facerig-48 JSON). Run with tools/fuzz.sh landmarks.
+#include "fuzz_entry.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  return facerig::fuzz::fuzz_landmarks(data, size);
+}
