@@ -30,3 +30,8 @@ foreach(reader IN LISTS FACERIG_FUZZ_READERS)
 endforeach()
 # `ninja facerig_fuzzers` builds them all without the CLI.
 add_custom_target(facerig_fuzzers DEPENDS ${FACERIG_FUZZERS})
+
+# Writes the GLB and landmark seeds of fuzz/corpus/ (run by hand: fuzz_make_seeds fuzz/corpus).
+add_executable(fuzz_make_seeds EXCLUDE_FROM_ALL make_seeds.cpp)
+target_compile_options(fuzz_make_seeds PRIVATE ${FACERIG_WARNINGS})
+target_link_libraries(fuzz_make_seeds PRIVATE facerig)
