@@ -22,6 +22,7 @@ find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
@@ -31,11 +32,17 @@ set(FACERIG_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-co
 file(GLOB FACERIG_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/*/*.cpp)
 list(FILTER FACERIG_LIB_SOURCES EXCLUDE REGEX "/src/app/")
-add_library(facerig STATIC ${FACERIG_LIB_SOURCES} ${FACERIG_TMP_SOURCES})
-target_include_directories(facerig PUBLIC ${CMAKE_SOURCE_DIR}/src)
+# The template data file is compiled in, so the CLI works from any folder.
+set(FACERIG_TEMPLATE_JSON ${CMAKE_SOURCE_DIR}/data/template/facerig48-template.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FACERIG_TEMPLATE_JSON})
+file(READ ${FACERIG_TEMPLATE_JSON} FACERIG_TEMPLATE_TEXT)
+configure_file(${CMAKE_SOURCE_DIR}/cmake/template_data.h.in ${CMAKE_BINARY_DIR}/generated/template_data.h @ONLY)
+
+add_library(facerig STATIC ${FACERIG_LIB_SOURCES})
+target_include_directories(facerig PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(facerig PRIVATE ${FACERIG_WARNINGS})
 target_link_libraries(facerig PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog
-  PRIVATE embree nanoflann::nanoflann TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader_double PkgConfig::STB)
+  PRIVATE embree nanoflann::nanoflann TBB::tbb TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader_double PkgConfig::STB)
 set_target_properties(facerig PROPERTIES OUTPUT_NAME facerig POSITION_INDEPENDENT_CODE ON)
 target_compile_definitions(facerig PUBLIC FACERIG_VERSION="${PROJECT_VERSION}")
 

@@ -51,6 +51,17 @@ int main(int argc, char** argv) {
   in->add_option("path", info.path, "File or subject folder")->required();
   in->add_flag("--json", info.json, "One line of JSON");
 
+  CorrespondArgs corr;
+  auto* co = app.add_subcommand("correspond", "Put a scan (or every scan of a subject) into template correspondence: 9648 vertices, 18944 triangles with llLL");
+  co->add_option("scan", corr.scan, "Scan mesh (.obj .ply .glb)");
+  co->add_option("--landmarks", corr.landmarks, "facerig-48 landmark file of the scan");
+  co->add_option("--subject", corr.subject, "Subject folder: correspond every capture");
+  co->add_option("-o,--output", corr.out, "Result mesh (.obj .ply .glb), or the output folder with --subject")->required();
+  co->add_option("--steps", corr.steps, "Subdivision steps, l linear, L Loop")->capture_default_str();
+  co->add_option("--report", corr.report, "Write a JSON report (counts per step, misses, flips, residual, times)");
+  co->add_option("--format", corr.format, "--subject: result format (ply, obj, glb)")->capture_default_str();
+  co->add_flag("--quiet", corr.quiet, "No progress output");
+
   DemoArgs demo;
   auto* dm = app.add_subcommand("demo", "Run the whole pipeline on built-in sample data");
   dm->add_option("-o,--output", demo.out, "Output folder")->capture_default_str();
@@ -66,6 +77,7 @@ int main(int argc, char** argv) {
     if (*ck) return run_landmarks_check(check);
     if (*cv) return run_convert(conv);
     if (*in) return run_info(info);
+    if (*co) return run_correspond(corr);
     if (*dm) return run_demo(demo);
   } catch (const facerig::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

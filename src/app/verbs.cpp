@@ -1,10 +1,12 @@
 #include "app/verbs.h"
 
+#include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "app/progress.h"
+#include "correspond/correspond.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "geometry/mesh_query.h"
@@ -136,6 +138,101 @@ int run_info(const InfoArgs& a) {
     j = mesh_info(io::read_mesh(a.path));
   }
   std::printf("%s\n", a.json ? j.dump().c_str() : j.dump(2).c_str());
+  return 0;
+}
+
+namespace {
+
+nlohmann::ordered_json report_json(const correspond::CorrespondResult& r) {
+  nlohmann::ordered_json j;
+  j["vertices"] = r.mesh.V.rows();
+  j["triangles"] = r.mesh.F.rows();
+  j["units"] = r.mesh.units;
+  nlohmann::ordered_json steps = nlohmann::ordered_json::array();
+  for (const auto& s : r.steps)
+    steps.push_back({{"kind", std::string(1, s.kind)}, {"vertices", s.vertices}, {"triangles", s.triangles},
+                     {"projected", s.projected}, {"fallback_closest", s.fallback}, {"missed", s.missed},
+                     {"wrong_sheet_hits", s.wrong_sheet}, {"flipped", s.flipped},
+                     {"subdivide_ms", s.subdivide_ms}, {"project_ms", s.project_ms}});
+  j["steps"] = steps;
+  j["residual_to_scan"] = {{"mean", r.residual.mean}, {"p95", r.residual.p95}, {"max", r.residual.max}};
+  j["landmark_residual_max"] = r.landmark_residual_max;
+  j["time_ms"] = {{"bvh", r.bvh_ms}, {"residual", r.residual_ms}, {"correspond_total", r.total_ms}};
+  j["warnings"] = r.warnings;
+  return j;
+}
+
+struct Corresponded {
+  correspond::CorrespondResult result;
+  double read_ms = 0, write_ms = 0;
+  std::vector<fs::path> written;
+};
+
+Corresponded correspond_one(const Mesh& scan, const landmarks::Landmarks& lm, const std::string& steps,
+                            const std::string& source, const fs::path& out) {
+  Corresponded c;
+  correspond::CorrespondOptions opt;
+  opt.steps = steps;
+  c.result = correspond::correspond(scan, lm, opt, source);
+  for (const auto& w : c.result.warnings) spdlog::warn("{}", w);
+  const auto t = std::chrono::steady_clock::now();
+  c.written = io::write_mesh(out, c.result.mesh);
+  c.write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+  return c;
+}
+
+}  // namespace
+
+int run_correspond(const CorrespondArgs& a) {
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); };
+  if (!a.subject.empty()) {
+    if (!a.scan.empty()) throw Error("correspond: give a SCAN or --subject, not both");
+    if (a.format != "ply" && a.format != "obj" && a.format != "glb")
+      throw Error("correspond: --format must be ply, obj or glb");
+    const io::Subject s = io::read_subject(a.subject);
+    Progress progress("correspond", int(s.captures.size()), a.quiet);
+    nlohmann::ordered_json report;
+    report["subject"] = s.name;
+    report["steps"] = a.steps;
+    std::vector<fs::path> written;
+    int done = 0;
+    for (const auto& e : s.captures) {
+      auto t = Clock::now();
+      const io::Capture cap = io::load_capture(s, e, /*all_textures=*/true);
+      const double read_ms = ms(t);
+      Corresponded c = correspond_one(cap.mesh, cap.landmarks, a.steps, e.mesh.string(), a.out / (e.name + "." + a.format));
+      auto j = report_json(c.result);
+      j["scan"] = e.mesh.string();
+      j["time_ms"]["read"] = read_ms;
+      j["time_ms"]["write"] = c.write_ms;
+      report["captures"][e.name] = j;
+      written.insert(written.end(), c.written.begin(), c.written.end());
+      progress.update(++done);
+    }
+    const fs::path rp = a.report.empty() ? a.out / "report.json" : a.report;
+    write_file_atomically(rp, report.dump(1) + "\n");
+    written.push_back(rp);
+    print_written(written);
+    return 0;
+  }
+  if (a.scan.empty()) throw Error("correspond: give a SCAN (with --landmarks) or --subject DIR");
+  if (a.landmarks.empty()) throw Error("correspond: " + a.scan.string() + ": --landmarks LM.json is required");
+  auto t = Clock::now();
+  const Mesh scan = io::read_mesh(a.scan);
+  const landmarks::Landmarks lm = landmarks::read_landmarks(a.landmarks);
+  const double read_ms = ms(t);
+  Corresponded c = correspond_one(scan, lm, a.steps, a.scan.string() + " with " + a.landmarks.string(), a.out);
+  if (!a.report.empty()) {
+    auto j = report_json(c.result);
+    j["scan"] = a.scan.string();
+    j["landmarks"] = a.landmarks.string();
+    j["time_ms"]["read"] = read_ms;
+    j["time_ms"]["write"] = c.write_ms;
+    write_file_atomically(a.report, j.dump(1) + "\n");
+    c.written.push_back(a.report);
+  }
+  print_written(c.written);
   return 0;
 }
 

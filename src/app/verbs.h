@@ -37,6 +37,14 @@ struct InfoArgs {
 };
 int run_info(const InfoArgs& args);
 
+struct CorrespondArgs {
+  std::filesystem::path scan, landmarks, subject, out, report;
+  std::string steps = "llLL";
+  std::string format = "ply";  // --subject: format of each result
+  bool quiet = false;
+};
+int run_correspond(const CorrespondArgs& args);
+
 struct DemoArgs {
   std::filesystem::path out = "demo-out";
   unsigned seed = 1;

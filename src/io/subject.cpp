@@ -15,12 +15,26 @@ const CaptureEntry* Subject::find(const std::string& n) const {
 }
 
 Subject parse_subject(std::string_view text, const fs::path& dir, const std::string& source) {
+  // Deeper values are dropped unbuilt: copying them into a CaptureEntry recurses and would
+  // overflow the stack. A subject file has 4 levels.
+  constexpr int max_depth = 64;
+  bool too_deep = false;
+  const nlohmann::ordered_json::parser_callback_t cb = [&](int d, nlohmann::ordered_json::parse_event_t event,
+                                                           nlohmann::ordered_json&) {
+    if ((event == nlohmann::ordered_json::parse_event_t::object_start ||
+         event == nlohmann::ordered_json::parse_event_t::array_start) && d >= max_depth) {
+      too_deep = true;
+      return false;
+    }
+    return true;
+  };
   nlohmann::ordered_json doc;
   try {
-    doc = nlohmann::ordered_json::parse(text);
+    doc = nlohmann::ordered_json::parse(text, cb);
   } catch (const nlohmann::json::exception& e) {
     throw Error(source + ": not valid JSON (" + e.what() + ")");
   }
+  if (too_deep) throw Error(source + ": JSON nested more than " + std::to_string(max_depth) + " levels deep");
   if (!doc.is_object()) throw Error(source + ": must be a JSON object");
   Subject s;
   s.dir = dir;
@@ -94,7 +108,7 @@ Subject read_subject(const fs::path& dir_or_file) {
   return s;
 }
 
-Capture load_capture(const Subject& s, const CaptureEntry& e) {
+Capture load_capture(const Subject& s, const CaptureEntry& e, bool all_textures) {
   Capture c;
   c.name = e.name;
   const std::string where = "expression '" + e.name + "'";
@@ -103,7 +117,7 @@ Capture load_capture(const Subject& s, const CaptureEntry& e) {
     opt.gltf_mesh = e.gltf_mesh;
     opt.morph_target = e.morph_target;
     // Only the neutral's texture is used for a rig (as in the seed paper).
-    opt.load_texture = e.name == "neutral";
+    opt.load_texture = all_textures || e.name == "neutral";
     c.mesh = read_mesh(e.mesh, opt);
   } catch (const Error& err) {
     throw Error(std::string(err.what()) + " (" + where + " of " + (s.dir / "subject.json").string() + ")");

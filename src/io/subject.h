@@ -46,6 +46,8 @@ struct Capture {
 };
 
 /// Reads the mesh and landmarks of one entry. Errors name the file and the entry.
-Capture load_capture(const Subject& subject, const CaptureEntry& entry);
+/// Textures are read for the neutral only (a rig uses the neutral's, as in the seed
+/// paper) unless `all_textures`.
+Capture load_capture(const Subject& subject, const CaptureEntry& entry, bool all_textures = false);
 
 }  // namespace facerig::io

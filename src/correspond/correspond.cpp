@@ -1,0 +1,221 @@
+#include "correspond/correspond.h"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "geometry/mesh_query.h"
+#include "template/subdivide.h"
+#include "template/template.h"
+
+namespace facerig::correspond {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// The face's forward direction from its landmarks (landmarks-48.md frame: z = x cross y).
+Eigen::Vector3d face_forward(const landmarks::Landmarks& l) {
+  using landmarks::index_of;
+  const Eigen::Vector3d x = (l[index_of("eye_outer_l")] - l[index_of("eye_outer_r")]).transpose();
+  const Eigen::Vector3d y = (l[index_of("nose_bridge")] - l[index_of("chin")]).transpose();
+  return x.cross(y).normalized();
+}
+
+// Where a vertex landed on the scan: the triangle and barycentric, or face -1.
+struct Anchor {
+  int face = -1;
+  Eigen::Vector3d bary = Eigen::Vector3d::Zero();
+};
+
+}  // namespace
+
+CorrespondResult correspond(const Mesh& scan, const landmarks::Landmarks& lm,
+                            const CorrespondOptions& options, const std::string& source) {
+  const auto t0 = Clock::now();
+  const geometry::MeshQuery query(scan.V, scan.F);
+  const double bvh_ms = ms_since(t0);
+  CorrespondResult r = correspond(scan, query, lm, options, source);
+  r.bvh_ms = bvh_ms;
+  r.total_ms += bvh_ms;
+  return r;
+}
+
+CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
+                            const landmarks::Landmarks& lm, const CorrespondOptions& options,
+                            const std::string& source) {
+  const auto t_start = Clock::now();
+  for (char c : options.steps)
+    if (c != 'l' && c != 'L')
+      throw Error("--steps " + options.steps + ": '" + std::string(1, c) + "' is neither l (linear) nor L (Loop)");
+  landmarks::check_on_surface(lm, query, source);
+  const face_template::Template& tpl = face_template::facerig48_template();
+  CorrespondResult r;
+
+  // Landmarks whose template triangles fold over cannot be subdivided into a sheet.
+  const Eigen::Vector3d forward = face_forward(lm);
+  {
+    std::string folded;
+    for (Eigen::Index f = 0; f < tpl.F.rows(); ++f) {
+      const Eigen::Vector3d a = lm[tpl.F(f, 0)].transpose(), b = lm[tpl.F(f, 1)].transpose(),
+                            c = lm[tpl.F(f, 2)].transpose();
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      if (n.dot(forward) < -0.2 * n.norm()) {
+        folded += folded.empty() ? "" : "; ";
+        for (int k = 0; k < 3; ++k)
+          folded += std::string(k ? "-" : "") + std::string(landmarks::names()[tpl.F(f, k)]);
+      }
+    }
+    if (!folded.empty())
+      throw Error(source + ": landmarks fold the template over (left and right swapped, or points "
+                           "misplaced) in the triangles " + folded);
+  }
+
+  // Scan orientation: a scan's triangles may wind either way; make its normals face the viewer.
+  Eigen::MatrixXd scan_fn(scan.F.rows(), 3);
+  for (Eigen::Index f = 0; f < scan.F.rows(); ++f) {
+    const Eigen::Vector3d a = scan.V.row(scan.F(f, 0)), b = scan.V.row(scan.F(f, 1)), c = scan.V.row(scan.F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double len = n.norm();
+    scan_fn.row(f) = len > 0 ? Eigen::RowVector3d((n / len).transpose()) : Eigen::RowVector3d::Zero();
+  }
+  {
+    double votes = 0;
+    for (int i = 0; i < landmarks::kCount; ++i)
+      if (const auto c = query.closest_point(lm[i].transpose())) votes += scan_fn.row(c->face).dot(forward);
+    if (votes < 0) scan_fn = -scan_fn;
+  }
+
+  Eigen::MatrixXd V(48, 3);
+  for (int i = 0; i < 48; ++i) V.row(i) = lm.P.row(i);
+  Eigen::MatrixXi F = tpl.F;
+  std::vector<Anchor> anchors;
+
+  for (char kind : options.steps) {
+    StepReport rep;
+    rep.kind = kind;
+    auto t = Clock::now();
+    const face_template::SubdivisionStep step = face_template::subdivision_step(F, int(V.rows()));
+    V = face_template::subdivide_positions(step, V, kind == 'L');
+    F = step.F;
+    for (int i = 0; i < 48; ++i) V.row(i) = lm.P.row(i);  // landmarks stay pinned
+    rep.vertices = int(V.rows());
+    rep.triangles = int(F.rows());
+    rep.subdivide_ms = ms_since(t);
+
+    t = Clock::now();
+    const Eigen::MatrixXd N = vertex_normals(V, F);
+    // Local scale: the mean length of the edges at each vertex.
+    Eigen::VectorXd edge_sum = Eigen::VectorXd::Zero(V.rows()), edge_n = Eigen::VectorXd::Zero(V.rows());
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int c = 0; c < 3; ++c) {
+        const int a = F(f, c), b = F(f, (c + 1) % 3);
+        const double len = (V.row(a) - V.row(b)).norm();
+        edge_sum[a] += len, edge_n[a] += 1, edge_sum[b] += len, edge_n[b] += 1;
+      }
+    const Eigen::MatrixXd before = V;
+    anchors.assign(std::size_t(V.rows()), Anchor{});
+    std::vector<int> outcome(std::size_t(V.rows()), 0);  // 1 projected, 2 fallback, 3 missed
+    std::vector<int> refused(std::size_t(V.rows()), 0);
+    tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, V.rows(), 256), [&](const auto& range) {
+      for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
+        if (i < 48) {
+          if (const auto c = query.closest_point(before.row(i).transpose()))
+            anchors[std::size_t(i)] = {c->face, c->bary};
+          continue;
+        }
+        const Eigen::Vector3d p = before.row(i).transpose(), n = N.row(i).transpose();
+        const double reach = options.reach * (edge_n[i] > 0 ? edge_sum[i] / edge_n[i] : 1.0);
+        std::optional<geometry::SurfacePoint> best;
+        for (double sign : {1.0, -1.0}) {
+          auto hit = query.first_hit(p, sign * n, 0, reach);
+          if (!hit) continue;
+          if (scan_fn.row(hit->face).dot(n.transpose()) < options.min_normal_cos) {
+            ++refused[std::size_t(i)];
+            continue;
+          }
+          if (!best || hit->distance < best->distance) best = hit;
+        }
+        if (best) {
+          V.row(i) = best->point.transpose();
+          anchors[std::size_t(i)] = {best->face, best->bary};
+          outcome[std::size_t(i)] = 1;
+          continue;
+        }
+        const auto near = query.closest_point(p, reach);
+        if (near && scan_fn.row(near->face).dot(n.transpose()) >= options.min_normal_cos) {
+          V.row(i) = near->point.transpose();
+          anchors[std::size_t(i)] = {near->face, near->bary};
+          outcome[std::size_t(i)] = 2;
+        } else {
+          outcome[std::size_t(i)] = 3;  // keep the smooth subdivided position over the hole
+        }
+      }
+    });
+    for (std::size_t i = 48; i < outcome.size(); ++i) {
+      rep.projected += outcome[i] == 1;
+      rep.fallback += outcome[i] == 2;
+      rep.missed += outcome[i] == 3;
+      rep.wrong_sheet += refused[i];
+    }
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      auto normal = [&](const Eigen::MatrixXd& P) {
+        const Eigen::Vector3d a = P.row(F(f, 0)), b = P.row(F(f, 1)), c = P.row(F(f, 2));
+        return Eigen::Vector3d((b - a).cross(c - a));
+      };
+      if (normal(V).dot(normal(before)) < 0) ++rep.flipped;
+    }
+    rep.project_ms = ms_since(t);
+    r.steps.push_back(rep);
+  }
+
+  // Texture coordinates from the scan at each anchor; vertices over holes take the closest.
+  auto t = Clock::now();
+  const bool uv = scan.has_uv();
+  Eigen::MatrixXd TC = Eigen::MatrixXd::Zero(V.rows(), 2);
+  std::vector<double> dist(std::size_t(V.rows()), 0.0);
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, V.rows(), 256), [&](const auto& range) {
+    for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
+      const auto c = query.closest_point(V.row(i).transpose());
+      if (!c) continue;
+      dist[std::size_t(i)] = c->distance;
+      if (!uv) continue;
+      Anchor a = anchors[std::size_t(i)].face >= 0 ? anchors[std::size_t(i)] : Anchor{c->face, c->bary};
+      for (int k = 0; k < 3; ++k) TC.row(i) += a.bary[k] * scan.TC.row(scan.FTC(a.face, k));
+    }
+  });
+  std::vector<double> sorted = dist;
+  std::sort(sorted.begin(), sorted.end());
+  double sum = 0;
+  for (double d : sorted) sum += d;
+  r.residual.mean = sorted.empty() ? 0 : sum / double(sorted.size());
+  r.residual.p95 = sorted.empty() ? 0 : sorted[std::min(sorted.size() - 1, std::size_t(0.95 * double(sorted.size())))];
+  r.residual.max = sorted.empty() ? 0 : sorted.back();
+  r.residual_ms = ms_since(t);
+  for (int i = 0; i < 48; ++i) r.landmark_residual_max = std::max(r.landmark_residual_max, (V.row(i) - lm.P.row(i)).norm());
+
+  r.mesh.V = V;
+  r.mesh.F = F;
+  if (uv) {
+    r.mesh.TC = TC;
+    r.mesh.FTC = F;
+    r.mesh.texture = scan.texture;
+    r.mesh.texture_name = scan.texture_name;
+  }
+  r.mesh.units = scan.units;
+  const StepReport& last = r.steps.empty() ? StepReport{} : r.steps.back();
+  if (last.vertices > 0 && last.missed > last.vertices / 10)
+    r.warnings.push_back(source + ": " + std::to_string(last.missed) + " of " + std::to_string(last.vertices) +
+                         " vertices found no scan within reach: does the scan cover the face inside the landmarks?");
+  r.total_ms = ms_since(t_start);
+  return r;
+}
+
+}  // namespace facerig::correspond

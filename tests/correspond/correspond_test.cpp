@@ -1,0 +1,218 @@
+// The template, Table I, and correspondence of the sample subject against its ground truth.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <fstream>
+
+#include "core/error.h"
+#include "core/files.h"
+#include "correspond/correspond.h"
+#include "geometry/mesh_query.h"
+#include "io/mesh_io.h"
+#include "io/subject.h"
+#include "template/subdivide.h"
+#include "template/template.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace facerig;
+
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Mean and 95th percentile of a list.
+std::pair<double, double> mean_p95(std::vector<double> d) {
+  std::sort(d.begin(), d.end());
+  double s = 0;
+  for (double x : d) s += x;
+  return {s / double(d.size()), d[std::size_t(0.95 * double(d.size() - 1))]};
+}
+
+}  // namespace
+
+TEST(Template, IsAnAnnulusOf48Vertices74Triangles122Edges) {
+  const auto& t = face_template::facerig48_template();
+  EXPECT_EQ(t.F.rows(), 74);
+  EXPECT_NO_THROW(face_template::validate_template(t, "built in"));
+  const auto s = face_template::subdivision_step(t.F, 48);
+  EXPECT_EQ(s.edges.rows(), 122);
+  int boundary = 0;
+  for (Eigen::Index e = 0; e < s.edges.rows(); ++e) boundary += s.edges(e, 3) < 0;
+  EXPECT_EQ(boundary, 22);
+  // Euler characteristic of an annulus: V - E + F = 0.
+  EXPECT_EQ(48 - 122 + 74, 0);
+}
+
+TEST(Template, BrokenTemplatesAreRefused) {
+  const auto& t = face_template::facerig48_template();
+  face_template::Template bad = t;
+  std::swap(bad.F(0, 0), bad.F(0, 1));  // one triangle turned over
+  EXPECT_NE(error_of([&] { face_template::validate_template(bad, "t.json"); }).find("t.json"), std::string::npos);
+  bad = t;
+  bad.F.conservativeResize(73, 3);
+  EXPECT_NE(error_of([&] { face_template::validate_template(bad, "t.json"); }).find("73 triangles"), std::string::npos);
+}
+
+TEST(Template, SubdivisionCountsAreThePapersTableI) {
+  const auto counts = face_template::subdivision_counts(face_template::facerig48_template().F, 48, "llLL");
+  ASSERT_EQ(counts.size(), 4u);
+  EXPECT_EQ(counts[0], (std::array<int, 2>{170, 296}));
+  EXPECT_EQ(counts[1], (std::array<int, 2>{636, 1184}));
+  EXPECT_EQ(counts[2], (std::array<int, 2>{2456, 4736}));
+  EXPECT_EQ(counts[3], (std::array<int, 2>{9648, 18944}));
+}
+
+TEST(Template, NoTriangleFlipsOnTheSampleFace) {
+  const io::Subject s = io::read_subject(test::sample_subject());
+  const io::Capture c = io::load_capture(s, s.captures[0]);
+  const auto& t = face_template::facerig48_template();
+  const Eigen::Vector3d x = (c.landmarks[34] - c.landmarks[28]).transpose();  // eye_outer_l - eye_outer_r
+  const Eigen::Vector3d y = (c.landmarks[36] - c.landmarks[4]).transpose();   // nose_bridge - chin
+  const Eigen::Vector3d z = x.cross(y).normalized();
+  for (Eigen::Index f = 0; f < t.F.rows(); ++f) {
+    const Eigen::Vector3d a = c.landmarks[t.F(f, 0)].transpose(), b = c.landmarks[t.F(f, 1)].transpose(),
+                          d = c.landmarks[t.F(f, 2)].transpose();
+    EXPECT_GT((b - a).cross(d - a).normalized().dot(z), 0.0) << "triangle " << f;
+  }
+}
+
+class CorrespondSample : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    subject_ = new io::Subject(io::read_subject(test::sample_subject()));
+    results_ = new std::map<std::string, correspond::CorrespondResult>();
+    for (const auto& e : subject_->captures) {
+      const io::Capture c = io::load_capture(*subject_, e);
+      (*results_)[e.name] = correspond::correspond(c.mesh, c.landmarks, {}, e.name);
+    }
+  }
+  static void TearDownTestSuite() {
+    delete subject_;
+    delete results_;
+  }
+  static io::Subject* subject_;
+  static std::map<std::string, correspond::CorrespondResult>* results_;
+};
+io::Subject* CorrespondSample::subject_ = nullptr;
+std::map<std::string, correspond::CorrespondResult>* CorrespondSample::results_ = nullptr;
+
+TEST_F(CorrespondSample, GivesTemplateTopologyPinnedLandmarksAndTinyResidual) {
+  for (const auto& [name, r] : *results_) {
+    EXPECT_EQ(r.mesh.V.rows(), 9648) << name;
+    EXPECT_EQ(r.mesh.F.rows(), 18944) << name;
+    EXPECT_TRUE(r.mesh.F == results_->at("neutral").mesh.F) << name;
+    EXPECT_EQ(r.landmark_residual_max, 0.0) << name;
+    EXPECT_LT(r.residual.mean, 0.05) << name;  // mm
+    EXPECT_LT(r.residual.p95, 0.2) << name;
+    ASSERT_EQ(r.steps.size(), 4u);
+    EXPECT_LT(r.steps.back().flipped, 20) << name;
+    EXPECT_LT(r.steps.back().missed, 9648 / 20) << name;
+    EXPECT_TRUE(r.mesh.has_per_vertex_uv());
+    EXPECT_FALSE(r.mesh.texture.empty() && name == "neutral");
+  }
+}
+
+TEST_F(CorrespondSample, DriftAgainstGroundTruthIsSmall) {
+  // Vertex i of the neutral result marks a point of the skin: locate it on the neutral
+  // ground truth, follow it to each expression's ground truth, compare with vertex i there.
+  const fs::path gt = test::sample_subject() / "gt";
+  const Mesh gt_neutral = io::read_mesh(gt / "neutral.gt.obj", {.load_texture = false});
+  const geometry::MeshQuery q(gt_neutral.V, gt_neutral.F);
+  const Eigen::MatrixXd& N = results_->at("neutral").mesh.V;
+  std::vector<geometry::SurfacePoint> where(std::size_t(N.rows()));
+  for (Eigen::Index i = 0; i < N.rows(); ++i) where[std::size_t(i)] = *q.closest_point(N.row(i).transpose());
+  for (const auto& [name, r] : *results_) {
+    if (name == "neutral") continue;
+    const Mesh g = io::read_mesh(gt / (name + ".gt.obj"), {.load_texture = false});
+    std::vector<double> drift;
+    for (Eigen::Index i = 0; i < N.rows(); ++i) {
+      const auto& w = where[std::size_t(i)];
+      if (w.distance > 1.0) continue;  // over a hole or off the ground-truth sheet
+      Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
+      for (int k = 0; k < 3; ++k) p += w.bary[k] * g.V.row(g.F(w.face, k));
+      drift.push_back((r.mesh.V.row(i) - p).norm());
+    }
+    const auto [mean, p95] = mean_p95(drift);
+    RecordProperty("drift_mean_" + name, std::to_string(mean));
+    std::printf("drift %-9s mean %.2f mm  p95 %.2f mm\n", name.c_str(), mean, p95);
+    EXPECT_LT(mean, 3.0) << name;
+    EXPECT_LT(p95, 8.0) << name;
+  }
+}
+
+TEST(Correspond, BadLandmarksAreRefusedNamingThePoints) {
+  const io::Subject s = io::read_subject(test::sample_subject());
+  const io::Capture c = io::load_capture(s, s.captures[0]);
+  landmarks::Landmarks off = c.landmarks;
+  off.P(landmarks::index_of("cheek_l"), 2) += 30;
+  EXPECT_NE(error_of([&] { correspond::correspond(c.mesh, off, {}, "scan.ply"); }).find("'cheek_l'"), std::string::npos);
+  // Left and right swapped: the template folds over.
+  landmarks::Landmarks swapped = c.landmarks;
+  for (auto [a, b] : {std::pair{"eye_outer_r", "eye_outer_l"}, {"mouth_corner_r", "mouth_corner_l"},
+                      {"cheek_r", "cheek_l"}, {"contour_r3", "contour_l3"}})
+    swapped.P.row(landmarks::index_of(a)).swap(swapped.P.row(landmarks::index_of(b)));
+  const std::string e = error_of([&] { correspond::correspond(c.mesh, swapped, {}, "scan.ply"); });
+  EXPECT_NE(e.find("fold"), std::string::npos) << e;
+  EXPECT_NE(error_of([&] { correspond::correspond(c.mesh, c.landmarks, {.steps = "lx"}, "scan.ply"); }).find("'x'"),
+            std::string::npos);
+}
+
+TEST(Correspond, AScanThatDoesNotCoverTheTemplateWarns) {
+  const io::Subject s = io::read_subject(test::sample_subject());
+  io::Capture c = io::load_capture(s, s.captures[0]);
+  // Keep only triangles near the landmarks: most of the face becomes a hole.
+  const geometry::MeshQuery full(c.mesh.V, c.mesh.F);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index f = 0; f < c.mesh.F.rows(); ++f) {
+    const Eigen::RowVector3d p = c.mesh.V.row(c.mesh.F(f, 0));
+    double best = 1e9;
+    for (int i = 0; i < 48; ++i) best = std::min(best, (p - c.landmarks.P.row(i)).norm());
+    if (best < 6) keep.push_back(f);
+  }
+  Mesh cropped = c.mesh;
+  cropped.F.resize(Eigen::Index(keep.size()), 3);
+  for (std::size_t k = 0; k < keep.size(); ++k) cropped.F.row(Eigen::Index(k)) = c.mesh.F.row(keep[k]);
+  cropped.FTC = cropped.F;
+  const auto r = correspond::correspond(cropped, c.landmarks, {}, "cropped.ply");
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings[0].find("cover"), std::string::npos);
+}
+
+TEST(CorrespondCli, SubjectFolderWritesEveryCaptureAndAReport) {
+  const fs::path out = test::scratch("correspond_cli");
+  const auto r = test::run_cli("correspond --quiet --subject '" + test::sample_subject().string() + "' -o '" +
+                               out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* e : {"neutral", "joy", "sadness", "fear", "anger", "surprise", "disgust"}) {
+    const Mesh m = io::read_mesh(out / (std::string(e) + ".ply"));
+    EXPECT_EQ(m.V.rows(), 9648) << e;
+    EXPECT_FALSE(m.texture.empty()) << e;
+  }
+  const auto report = nlohmann::json::parse(read_file(out / "report.json"));
+  EXPECT_EQ(report["captures"]["joy"]["steps"].size(), 4u);
+  EXPECT_EQ(report["captures"]["joy"]["steps"][3]["vertices"], 9648);
+  const auto bad = test::run_cli("correspond '" + (test::sample_subject() / "joy.ply").string() + "' -o '" +
+                                 (out / "x.ply").string() + "'");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--landmarks"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out / "x.ply"));
+}
+
+TEST(CorrespondShared, SimDevSubjectCorrespondsWithSmallResidual) {
+  FACERIG_REQUIRE_SHARED("sim-dev/ict-s001");
+  const io::Subject s = io::read_subject(test::shared_data() / "sim-dev/ict-s001");
+  for (const char* name : {"neutral", "surprise"}) {
+    const io::Capture c = io::load_capture(s, *s.find(name));
+    const auto r = correspond::correspond(c.mesh, c.landmarks, {}, name);
+    EXPECT_EQ(r.mesh.V.rows(), 9648);
+    EXPECT_LT(r.residual.mean, 0.2) << name;
+  }
+}

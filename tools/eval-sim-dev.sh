@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Corresponds every sim-dev subject and scores it with the project's own scorer
+# (../shared/tools/scansim/scansim.py eval-correspondence), printing drift per expression.
+# Usage: tools/eval-sim-dev.sh [OUT_DIR] [subject ...]   (default: all ict-/sfm- subjects)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SHARED=../shared
+OUT=${1:-build/eval-sim-dev}
+shift || true
+[ -d "$SHARED/data/sim-dev" ] || { echo "skipped: $SHARED/data/sim-dev not found"; exit 0; }
+# The scorer needs Debian's python3 with numpy, scipy and PIL.
+PY=/usr/bin/python3
+if ! $PY -c "import numpy, scipy, PIL" 2>/dev/null; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
+  $SUDO apt-get install -y -q --no-install-recommends python3-numpy python3-scipy python3-pil
+fi
+subjects=("$@")
+if ((${#subjects[@]} == 0)); then
+  for d in "$SHARED"/data/sim-dev/*/; do
+    [ -f "$d/subject.json" ] && subjects+=("$(basename "$d")")
+  done
+fi
+mkdir -p "$OUT"
+for s in "${subjects[@]}"; do
+  build/facerig correspond --quiet --subject "$SHARED/data/sim-dev/$s" -o "$OUT/$s" >/dev/null
+  $PY "$SHARED/tools/scansim/scansim.py" eval-correspondence --subject "$SHARED/data/sim-dev/$s" \
+      --result-dir "$OUT/$s" --landmark-vertices first48 --out "$OUT/$s.eval.json" >/dev/null
+  $PY - "$OUT/$s.eval.json" "$s" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+print(f"{sys.argv[2]}")
+print(f"  {'expression':10s} {'drift mean':>10s} {'p95':>7s} {'inside mean':>11s} {'p95':>7s} {'resid mean':>10s} {'p95':>7s}")
+per = r.get("per_expression", r.get("expressions", r))
+for name, e in per.items():
+    if not isinstance(e, dict) or "drift" not in e: continue
+    d, di, rs = e["drift"], e.get("drift_inside", e["drift"]), e["residual_to_scan"]
+    print(f"  {name:10s} {d['mean']:10.3f} {d['p95']:7.3f} {di['mean']:11.3f} {di['p95']:7.3f} {rs['mean']:10.3f} {rs['p95']:7.3f}")
+PY
+done
