@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   fi->add_option("mesh", from.mesh, "The mesh the points lie on")->required();
   fi->add_option("ibug68", from.ibug, "Text file of 'N x y z' lines, N the iBUG number")->required();
   fi->add_option("-o,--output", from.out, "facerig-48 landmark file to write")->required();
+  fi->add_option("--fill-from", from.fill_from, "A complete 68-point 'N x y z' file of another face: points the input lacks are carried over by a similarity fit and snapped to the mesh");
   fi->add_flag("--quiet", from.quiet, "No progress output");
   CheckLandmarksArgs check;
   auto* ck = lm->add_subcommand("check", "Validate a facerig-48 landmark file, and that it lies on a mesh");

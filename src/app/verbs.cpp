@@ -38,8 +38,11 @@ int run_sample(const SampleArgs& a) {
 
 int run_landmarks_from_ibug68(const FromIbugArgs& a) {
   const Mesh mesh = io::read_mesh(a.mesh);
-  const landmarks::Ibug68 ibug = landmarks::read_ibug68(a.ibug);
+  landmarks::Ibug68 ibug = landmarks::read_ibug68(a.ibug);
   const geometry::MeshQuery scan(mesh.V, mesh.F);
+  std::vector<int> filled;
+  if (!a.fill_from.empty())
+    filled = landmarks::fill_missing_ibug68(ibug, landmarks::read_ibug68(a.fill_from), scan, a.ibug.string());
   const auto conv = landmarks::landmarks_from_ibug68(ibug, scan, a.ibug.string());
   // A result far off the mesh means the points and the mesh do not belong together.
   landmarks::check_on_surface(conv.landmarks, scan, a.ibug.string() + " on " + a.mesh.string());
@@ -50,7 +53,9 @@ int run_landmarks_from_ibug68(const FromIbugArgs& a) {
         : conv.how[i] == landmarks::Construction::ray ? "ray" : "closest";
   landmarks::write_landmarks(a.out, conv.landmarks,
                              {{"source", {{"mesh", a.mesh.string()}, {"ibug68", a.ibug.string()}}},
-                              {"constructed_how", how}});
+                              {"constructed_how", how},
+                              {"ibug_filled_from_reference", filled},
+                              {"reference", a.fill_from.string()}});
   print_written({a.out});
   return 0;
 }

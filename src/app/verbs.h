@@ -15,6 +15,7 @@ int run_sample(const SampleArgs& args);
 
 struct FromIbugArgs {
   std::filesystem::path mesh, ibug, out;
+  std::filesystem::path fill_from;  // a complete 68-point layout for points the file lacks
   bool quiet = false;
 };
 int run_landmarks_from_ibug68(const FromIbugArgs& args);

@@ -176,19 +176,23 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
     r.steps.push_back(rep);
   }
 
-  // Texture coordinates from the scan at each anchor; vertices over holes take the closest.
+  // Texture coordinates from the scan at each anchor. Anchored vertices lie on the scan
+  // (residual 0 by construction); only the others need a closest-point query.
   auto t = Clock::now();
   const bool uv = scan.has_uv();
   Eigen::MatrixXd TC = Eigen::MatrixXd::Zero(V.rows(), 2);
   std::vector<double> dist(std::size_t(V.rows()), 0.0);
-  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, V.rows(), 256), [&](const auto& range) {
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, V.rows(), 512), [&](const auto& range) {
     for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
-      const auto c = query.closest_point(V.row(i).transpose());
-      if (!c) continue;
-      dist[std::size_t(i)] = c->distance;
-      if (!uv) continue;
-      Anchor a = anchors[std::size_t(i)].face >= 0 ? anchors[std::size_t(i)] : Anchor{c->face, c->bary};
-      for (int k = 0; k < 3; ++k) TC.row(i) += a.bary[k] * scan.TC.row(scan.FTC(a.face, k));
+      Anchor a = anchors[std::size_t(i)];
+      if (a.face < 0 || i < 48) {
+        const auto c = query.closest_point(V.row(i).transpose());
+        if (!c) continue;
+        dist[std::size_t(i)] = c->distance;
+        if (a.face < 0) a = Anchor{c->face, c->bary};
+      }
+      if (uv)
+        for (int k = 0; k < 3; ++k) TC.row(i) += a.bary[k] * scan.TC.row(scan.FTC(a.face, k));
     }
   });
   std::vector<double> sorted = dist;

@@ -90,6 +90,32 @@ const std::vector<Rule>& rules() {
 }
 }  // namespace
 
+std::vector<int> fill_missing_ibug68(Ibug68& ibug, const Ibug68& reference,
+                                     const geometry::MeshQuery& scan, const std::string& source) {
+  std::vector<int> shared, filled;
+  for (int k = 0; k < 68; ++k) {
+    if (ibug.points[k] && reference.points[k]) shared.push_back(k);
+    if (!ibug.points[k] && !reference.points[k])
+      throw Error(source + ": iBUG " + std::to_string(k + 1) + " is in neither the file nor the reference");
+  }
+  if (shared.size() < 6)
+    throw Error(source + ": only " + std::to_string(shared.size()) + " points shared with the reference (need 6)");
+  Eigen::Matrix3Xd from(3, Eigen::Index(shared.size())), to(3, Eigen::Index(shared.size()));
+  for (std::size_t i = 0; i < shared.size(); ++i) {
+    from.col(Eigen::Index(i)) = *reference.points[shared[i]];
+    to.col(Eigen::Index(i)) = *ibug.points[shared[i]];
+  }
+  const Eigen::Matrix4d T = Eigen::umeyama(from, to, true);
+  for (int k = 0; k < 68; ++k) {
+    if (ibug.points[k]) continue;
+    const Eigen::Vector3d p = (T * reference.points[k]->homogeneous()).head<3>();
+    const auto c = scan.closest_point(p);
+    ibug.points[k] = c ? c->point : p;
+    filled.push_back(k + 1);
+  }
+  return filled;
+}
+
 Conversion landmarks_from_ibug68(const Ibug68& ibug, const geometry::MeshQuery& scan,
                                  const std::string& source) {
   std::set<int> missing;

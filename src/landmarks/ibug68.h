@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "landmarks/facerig48.h"
 
@@ -39,5 +40,12 @@ struct Conversion {
 /// Throws naming every iBUG point the rules need and the file lacks.
 Conversion landmarks_from_ibug68(const Ibug68& ibug, const geometry::MeshQuery& scan,
                                  const std::string& source);
+
+/// Fills the points `ibug` lacks (a 51-point file has no jaw line) from `reference`, a
+/// complete 68-point layout of another face: a similarity transform (Umeyama) fitted on the
+/// points both have carries the reference's points over, and each lands on the closest
+/// point of `scan`. Returns the iBUG numbers filled. Throws when fewer than 6 points are shared.
+std::vector<int> fill_missing_ibug68(Ibug68& ibug, const Ibug68& reference,
+                                     const geometry::MeshQuery& scan, const std::string& source);
 
 }  // namespace facerig::landmarks
