@@ -7,6 +7,7 @@
 
 #include "app/progress.h"
 #include "correspond/correspond.h"
+#include "correspond/drift.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "geometry/mesh_query.h"
@@ -268,9 +269,47 @@ int run_demo(const DemoArgs& a) {
   }
   std::printf("   all 48 landmarks of every capture lie on their scans\n\n");
 
-  std::printf("3. the neutral scan as GLB (metres, units in extras), for any glTF viewer\n");
-  const fs::path glb = a.out / "sample-neutral.glb";
-  io::write_glb(glb, neutral.mesh, {{"source", "facerig sample"}});
+  std::printf("3. correspondence: template (48 landmarks, 74 triangles) subdivided llLL and projected\n");
+  const fs::path corr_dir = a.out / "correspond";
+  std::printf("   %-9s %8s %9s %8s %7s %8s %10s %8s\n", "capture", "vertices", "triangles", "missed", "flipped",
+              "fallback", "resid mm", "ms");
+  {
+    Progress progress("   correspond", int(s.captures.size()), a.quiet);
+    nlohmann::ordered_json report;
+    int done = 0;
+    std::vector<fs::path> written;
+    for (const auto& e : s.captures) {
+      const io::Capture c = io::load_capture(s, e, /*all_textures=*/true);
+      Corresponded r = correspond_one(c.mesh, c.landmarks, "llLL", e.mesh.string(), corr_dir / (e.name + ".ply"));
+      const auto& last = r.result.steps.back();
+      progress.update(++done);
+      std::printf("\r   %-9s %8lld %9lld %8d %7d %8d %10.4f %8.1f\n", e.name.c_str(), (long long)r.result.mesh.V.rows(),
+                  (long long)r.result.mesh.F.rows(), last.missed, last.flipped, last.fallback, r.result.residual.mean,
+                  r.result.total_ms);
+      report["captures"][e.name] = report_json(r.result);
+      if (e.name == "neutral") neutral.mesh = r.result.mesh;
+    }
+    write_file_atomically(corr_dir / "report.json", report.dump(1) + "\n");
+  }
+  std::printf("   wrote %s/<capture>.ply (same 9648 vertex ids on every capture) and report.json\n\n",
+              corr_dir.string().c_str());
+
+  std::printf("   drift against the sample's ground truth (gt/): where vertex i lands vs where that skin point went\n");
+  {
+    const Mesh gt_neutral = io::read_mesh(subject_dir / "gt" / "neutral.gt.obj", {.load_texture = false});
+    const Mesh res_neutral = io::read_mesh(corr_dir / "neutral.ply", {.load_texture = false});
+    for (const auto& e : s.captures) {
+      const Mesh gt = io::read_mesh(subject_dir / "gt" / (e.name + ".gt.obj"), {.load_texture = false});
+      const Mesh res = io::read_mesh(corr_dir / (e.name + ".ply"), {.load_texture = false});
+      const auto d = correspond::correspondence_drift(res_neutral.V, res.V, gt_neutral, gt);
+      std::printf("   %-9s mean %.2f mm  p95 %.2f mm\n", e.name.c_str(), d.mean, d.p95);
+    }
+    std::printf("\n");
+  }
+
+  std::printf("4. the corresponded neutral as GLB (metres, units in extras), for any glTF viewer\n");
+  const fs::path glb = a.out / "neutral.glb";
+  io::write_glb(glb, neutral.mesh, {{"source", "facerig demo"}});
   std::printf("   wrote %s\n\n", glb.string().c_str());
   std::printf("done: outputs in %s\n", a.out.string().c_str());
   return 0;

@@ -59,23 +59,30 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
   const face_template::Template& tpl = face_template::facerig48_template();
   CorrespondResult r;
 
-  // Landmarks whose template triangles fold over cannot be subdivided into a sheet.
+  // Landmarks whose template triangles fold over cannot be subdivided into a sheet. One or
+  // two thin triangles at a mouth corner can tip over with landmark noise (a warning); many
+  // mean swapped or misplaced points (an error).
   const Eigen::Vector3d forward = face_forward(lm);
   {
     std::string folded;
+    int n_folded = 0;
     for (Eigen::Index f = 0; f < tpl.F.rows(); ++f) {
       const Eigen::Vector3d a = lm[tpl.F(f, 0)].transpose(), b = lm[tpl.F(f, 1)].transpose(),
                             c = lm[tpl.F(f, 2)].transpose();
       const Eigen::Vector3d n = (b - a).cross(c - a);
-      if (n.dot(forward) < -0.2 * n.norm()) {
+      if (n.dot(forward) < 0) {
         folded += folded.empty() ? "" : "; ";
         for (int k = 0; k < 3; ++k)
           folded += std::string(k ? "-" : "") + std::string(landmarks::names()[tpl.F(f, k)]);
+        ++n_folded;
       }
     }
-    if (!folded.empty())
+    if (n_folded > 2)
       throw Error(source + ": landmarks fold the template over (left and right swapped, or points "
                            "misplaced) in the triangles " + folded);
+    if (n_folded > 0)
+      r.warnings.push_back(source + ": template triangle folds over at its landmarks: " + folded +
+                           " (check those points)");
   }
 
   // Scan orientation: a scan's triangles may wind either way; make its normals face the viewer.

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/files.h"
 #include "correspond/correspond.h"
+#include "correspond/drift.h"
 #include "geometry/mesh_query.h"
 #include "io/mesh_io.h"
 #include "io/subject.h"
@@ -125,26 +126,18 @@ TEST_F(CorrespondSample, DriftAgainstGroundTruthIsSmall) {
   // ground truth, follow it to each expression's ground truth, compare with vertex i there.
   const fs::path gt = test::sample_subject() / "gt";
   const Mesh gt_neutral = io::read_mesh(gt / "neutral.gt.obj", {.load_texture = false});
-  const geometry::MeshQuery q(gt_neutral.V, gt_neutral.F);
   const Eigen::MatrixXd& N = results_->at("neutral").mesh.V;
-  std::vector<geometry::SurfacePoint> where(std::size_t(N.rows()));
-  for (Eigen::Index i = 0; i < N.rows(); ++i) where[std::size_t(i)] = *q.closest_point(N.row(i).transpose());
   for (const auto& [name, r] : *results_) {
-    if (name == "neutral") continue;
     const Mesh g = io::read_mesh(gt / (name + ".gt.obj"), {.load_texture = false});
-    std::vector<double> drift;
-    for (Eigen::Index i = 0; i < N.rows(); ++i) {
-      const auto& w = where[std::size_t(i)];
-      if (w.distance > 1.0) continue;  // over a hole or off the ground-truth sheet
-      Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
-      for (int k = 0; k < 3; ++k) p += w.bary[k] * g.V.row(g.F(w.face, k));
-      drift.push_back((r.mesh.V.row(i) - p).norm());
+    const auto d = correspond::correspondence_drift(N, r.mesh.V, gt_neutral, g);
+    std::printf("drift %-9s mean %.2f mm  p95 %.2f mm  (%d vertices)\n", name.c_str(), d.mean, d.p95, d.vertices);
+    EXPECT_GT(d.vertices, 9000) << name;
+    if (name == "neutral") {
+      EXPECT_LT(d.mean, 0.3);  // landmark noise and scanner noise only
+      continue;
     }
-    const auto [mean, p95] = mean_p95(drift);
-    RecordProperty("drift_mean_" + name, std::to_string(mean));
-    std::printf("drift %-9s mean %.2f mm  p95 %.2f mm\n", name.c_str(), mean, p95);
-    EXPECT_LT(mean, 3.0) << name;
-    EXPECT_LT(p95, 8.0) << name;
+    EXPECT_LT(d.mean, 2.0) << name;
+    EXPECT_LT(d.p95, 5.0) << name;
   }
 }
 
