@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
   co->add_option("--steps", corr.steps, "Subdivision steps, l linear, L Loop")->capture_default_str();
   co->add_option("--report", corr.report, "Write a JSON report (counts per step, misses, flips, residual, times)");
   co->add_option("--format", corr.format, "--subject: result format (ply, obj, glb)")->capture_default_str();
+  co->add_flag("--trust-landmarks", corr.trust_landmarks, "--subject: pin every landmark as given (the seed paper); by default contour points on a scan's edge are predicted from the neutral");
   co->add_flag("--quiet", corr.quiet, "No progress output");
 
   DemoArgs demo;

@@ -8,6 +8,7 @@
 #include "app/progress.h"
 #include "correspond/correspond.h"
 #include "correspond/drift.h"
+#include "correspond/landmark_repair.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "geometry/mesh_query.h"
@@ -159,6 +160,7 @@ nlohmann::ordered_json report_json(const correspond::CorrespondResult& r) {
     steps.push_back({{"kind", std::string(1, s.kind)}, {"vertices", s.vertices}, {"triangles", s.triangles},
                      {"projected", s.projected}, {"fallback_closest", s.fallback}, {"missed", s.missed},
                      {"wrong_sheet_hits", s.wrong_sheet}, {"flipped", s.flipped},
+                     {"flipped_before_repair", s.flipped_before_repair},
                      {"subdivide_ms", s.subdivide_ms}, {"project_ms", s.project_ms}});
   j["steps"] = steps;
   j["residual_to_scan"] = {{"mean", r.residual.mean}, {"p95", r.residual.p95}, {"max", r.residual.max}};
@@ -187,6 +189,51 @@ Corresponded correspond_one(const Mesh& scan, const landmarks::Landmarks& lm, co
   return c;
 }
 
+struct SubjectRun {
+  nlohmann::ordered_json report;
+  std::vector<fs::path> written;
+  std::vector<correspond::CorrespondResult> results;  // in capture order
+};
+
+// Every capture of a subject, the neutral first; expressions get their edge landmarks
+// repaired from the neutral unless `trust_landmarks`.
+SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, const fs::path& out,
+                              const std::string& format, bool trust_landmarks, bool quiet) {
+  using Clock = std::chrono::steady_clock;
+  SubjectRun run;
+  run.report["subject"] = s.name;
+  run.report["steps"] = steps;
+  run.report["landmarks"] = trust_landmarks ? "pinned as given" : "contour points on a scan edge predicted from the neutral";
+  Progress progress("correspond", int(s.captures.size()), quiet);
+  landmarks::Landmarks neutral_landmarks;
+  int done = 0;
+  for (const auto& e : s.captures) {
+    auto t = Clock::now();
+    io::Capture cap = io::load_capture(s, e, /*all_textures=*/true);
+    const double read_ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+    nlohmann::ordered_json repaired = nlohmann::ordered_json::object();
+    if (e.name == "neutral") {
+      neutral_landmarks = cap.landmarks;
+    } else if (!trust_landmarks) {
+      const geometry::MeshQuery q(cap.mesh.V, cap.mesh.F);
+      const auto fix = correspond::repair_edge_landmarks(neutral_landmarks, cap.landmarks, cap.mesh, q);
+      for (std::size_t k = 0; k < fix.replaced.size(); ++k)
+        repaired[std::string(landmarks::names()[fix.replaced[k]])] = fix.moved_by[k];
+    }
+    Corresponded c = correspond_one(cap.mesh, cap.landmarks, steps, e.mesh.string(), out / (e.name + "." + format));
+    auto j = report_json(c.result);
+    j["scan"] = e.mesh.string();
+    j["landmarks_repaired_from_neutral"] = repaired;
+    j["time_ms"]["read"] = read_ms;
+    j["time_ms"]["write"] = c.write_ms;
+    run.report["captures"][e.name] = j;
+    run.written.insert(run.written.end(), c.written.begin(), c.written.end());
+    run.results.push_back(std::move(c.result));
+    progress.update(++done);
+  }
+  return run;
+}
+
 }  // namespace
 
 int run_correspond(const CorrespondArgs& a) {
@@ -197,29 +244,11 @@ int run_correspond(const CorrespondArgs& a) {
     if (a.format != "ply" && a.format != "obj" && a.format != "glb")
       throw Error("correspond: --format must be ply, obj or glb");
     const io::Subject s = io::read_subject(a.subject);
-    Progress progress("correspond", int(s.captures.size()), a.quiet);
-    nlohmann::ordered_json report;
-    report["subject"] = s.name;
-    report["steps"] = a.steps;
-    std::vector<fs::path> written;
-    int done = 0;
-    for (const auto& e : s.captures) {
-      auto t = Clock::now();
-      const io::Capture cap = io::load_capture(s, e, /*all_textures=*/true);
-      const double read_ms = ms(t);
-      Corresponded c = correspond_one(cap.mesh, cap.landmarks, a.steps, e.mesh.string(), a.out / (e.name + "." + a.format));
-      auto j = report_json(c.result);
-      j["scan"] = e.mesh.string();
-      j["time_ms"]["read"] = read_ms;
-      j["time_ms"]["write"] = c.write_ms;
-      report["captures"][e.name] = j;
-      written.insert(written.end(), c.written.begin(), c.written.end());
-      progress.update(++done);
-    }
+    SubjectRun run = correspond_subject(s, a.steps, a.out, a.format, a.trust_landmarks, a.quiet);
     const fs::path rp = a.report.empty() ? a.out / "report.json" : a.report;
-    write_file_atomically(rp, report.dump(1) + "\n");
-    written.push_back(rp);
-    print_written(written);
+    write_file_atomically(rp, run.report.dump(1) + "\n");
+    run.written.push_back(rp);
+    print_written(run.written);
     return 0;
   }
   if (a.scan.empty()) throw Error("correspond: give a SCAN (with --landmarks) or --subject DIR");
@@ -274,22 +303,16 @@ int run_demo(const DemoArgs& a) {
   std::printf("   %-9s %8s %9s %8s %7s %8s %10s %8s\n", "capture", "vertices", "triangles", "missed", "flipped",
               "fallback", "resid mm", "ms");
   {
-    Progress progress("   correspond", int(s.captures.size()), a.quiet);
-    nlohmann::ordered_json report;
-    int done = 0;
-    std::vector<fs::path> written;
-    for (const auto& e : s.captures) {
-      const io::Capture c = io::load_capture(s, e, /*all_textures=*/true);
-      Corresponded r = correspond_one(c.mesh, c.landmarks, "llLL", e.mesh.string(), corr_dir / (e.name + ".ply"));
-      const auto& last = r.result.steps.back();
-      progress.update(++done);
-      std::printf("\r   %-9s %8lld %9lld %8d %7d %8d %10.4f %8.1f\n", e.name.c_str(), (long long)r.result.mesh.V.rows(),
-                  (long long)r.result.mesh.F.rows(), last.missed, last.flipped, last.fallback, r.result.residual.mean,
-                  r.result.total_ms);
-      report["captures"][e.name] = report_json(r.result);
-      if (e.name == "neutral") neutral.mesh = r.result.mesh;
+    SubjectRun run = correspond_subject(s, "llLL", corr_dir, "ply", false, a.quiet);
+    for (std::size_t i = 0; i < s.captures.size(); ++i) {
+      const auto& r = run.results[i];
+      const auto& last = r.steps.back();
+      std::printf("   %-9s %8lld %9lld %8d %7d %8d %10.4f %8.1f\n", s.captures[i].name.c_str(),
+                  (long long)r.mesh.V.rows(), (long long)r.mesh.F.rows(), last.missed, last.flipped, last.fallback,
+                  r.residual.mean, r.total_ms);
+      if (s.captures[i].name == "neutral") neutral.mesh = r.mesh;
     }
-    write_file_atomically(corr_dir / "report.json", report.dump(1) + "\n");
+    write_file_atomically(corr_dir / "report.json", run.report.dump(1) + "\n");
   }
   std::printf("   wrote %s/<capture>.ply (same 9648 vertex ids on every capture) and report.json\n\n",
               corr_dir.string().c_str());

@@ -42,6 +42,7 @@ struct CorrespondArgs {
   std::filesystem::path scan, landmarks, subject, out, report;
   std::string steps = "llLL";
   std::string format = "ply";  // --subject: format of each result
+  bool trust_landmarks = false; // --subject: pin every landmark as given (the seed paper)
   bool quiet = false;
 };
 int run_correspond(const CorrespondArgs& args);

@@ -128,6 +128,14 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
         edge_sum[a] += len, edge_n[a] += 1, edge_sum[b] += len, edge_n[b] += 1;
       }
     const Eigen::MatrixXd before = V;
+    std::vector<std::vector<int>> ring(std::size_t(V.rows()));
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int c = 0; c < 3; ++c) {
+        const int a = F(f, c), b = F(f, (c + 1) % 3);
+        ring[std::size_t(a)].push_back(b);
+        ring[std::size_t(b)].push_back(a);
+      }
+    auto neighbours_of = [&](Eigen::Index i) -> const std::vector<int>& { return ring[std::size_t(i)]; };
     anchors.assign(std::size_t(V.rows()), Anchor{});
     std::vector<int> outcome(std::size_t(V.rows()), 0);  // 1 projected, 2 fallback, 3 missed
     std::vector<int> refused(std::size_t(V.rows()), 0);
@@ -172,13 +180,46 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
       rep.missed += outcome[i] == 3;
       rep.wrong_sheet += refused[i];
     }
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      auto normal = [&](const Eigen::MatrixXd& P) {
-        const Eigen::Vector3d a = P.row(F(f, 0)), b = P.row(F(f, 1)), c = P.row(F(f, 2));
-        return Eigen::Vector3d((b - a).cross(c - a));
-      };
-      if (normal(V).dot(normal(before)) < 0) ++rep.flipped;
+    // Triangles turned over by the projection (rays of neighbours reaching different sheets):
+    // relax their vertices to the mean of their neighbours and put them back on the scan,
+    // a few rounds; what stays turned over is counted.
+    auto flipped_faces = [&] {
+      std::vector<Eigen::Index> out;
+      for (Eigen::Index f = 0; f < F.rows(); ++f) {
+        auto normal = [&](const Eigen::MatrixXd& P) {
+          const Eigen::Vector3d a = P.row(F(f, 0)), b = P.row(F(f, 1)), c = P.row(F(f, 2));
+          return Eigen::Vector3d((b - a).cross(c - a));
+        };
+        if (normal(V).dot(normal(before)) < 0) out.push_back(f);
+      }
+      return out;
+    };
+    std::vector<Eigen::Index> flipped = flipped_faces();
+    rep.flipped_before_repair = int(flipped.size());
+    for (int round = 0; round < 4 && !flipped.empty(); ++round) {
+      std::vector<bool> touch(std::size_t(V.rows()), false);
+      for (Eigen::Index f : flipped)
+        for (int c = 0; c < 3; ++c) touch[std::size_t(F(f, c))] = true;
+      const Eigen::MatrixXd old = V;
+      for (Eigen::Index i = 48; i < V.rows(); ++i) {
+        if (!touch[std::size_t(i)]) continue;
+        const auto& nb = step.F.rows() ? neighbours_of(i) : std::vector<int>{};
+        if (nb.empty()) continue;
+        Eigen::RowVector3d m = Eigen::RowVector3d::Zero();
+        for (int w : nb) m += old.row(w);
+        m /= double(nb.size());
+        const double reach = options.reach * (edge_n[i] > 0 ? edge_sum[i] / edge_n[i] : 1.0);
+        if (const auto c = query.closest_point(m.transpose(), reach)) {
+          V.row(i) = c->point.transpose();
+          anchors[std::size_t(i)] = {c->face, c->bary};
+        } else {
+          V.row(i) = m;
+          anchors[std::size_t(i)] = {};
+        }
+      }
+      flipped = flipped_faces();
     }
+    rep.flipped = int(flipped.size());
     rep.project_ms = ms_since(t);
     r.steps.push_back(rep);
   }

@@ -32,6 +32,7 @@ struct StepReport {
   int missed = 0;       // nothing within reach (a hole, the scan's edge): left on the smooth surface
   int wrong_sheet = 0;  // ray hits refused because the scan faced the other way
   int flipped = 0;      // triangles whose normal turned over against the subdivided surface
+  int flipped_before_repair = 0;  // the same before relaxing their vertices
   double subdivide_ms = 0, project_ms = 0;
 };
 

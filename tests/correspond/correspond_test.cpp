@@ -8,6 +8,7 @@
 #include "core/files.h"
 #include "correspond/correspond.h"
 #include "correspond/drift.h"
+#include "correspond/landmark_repair.h"
 #include "geometry/mesh_query.h"
 #include "io/mesh_io.h"
 #include "io/subject.h"
@@ -208,4 +209,30 @@ TEST(CorrespondShared, SimDevSubjectCorrespondsWithSmallResidual) {
     EXPECT_EQ(r.mesh.V.rows(), 9648);
     EXPECT_LT(r.residual.mean, 0.2) << name;
   }
+}
+
+TEST(LandmarkRepair, ContourPointsClickedOnTheScanEdgeArePredictedFromTheNeutral) {
+  const io::Subject s = io::read_subject(test::sample_subject());
+  const io::Capture neutral = io::load_capture(s, *s.find("neutral"));
+  io::Capture joy = io::load_capture(s, *s.find("joy"));
+  const auto truth = landmarks::parse_landmarks(read_file(test::sample_subject() / "gt/joy.landmarks.gt.json"), "gt");
+  const geometry::MeshQuery q(joy.mesh.V, joy.mesh.F);
+  // Given landmarks well inside the scan are left alone.
+  landmarks::Landmarks untouched = joy.landmarks;
+  EXPECT_TRUE(correspond::repair_edge_landmarks(neutral.landmarks, untouched, joy.mesh, q).replaced.empty());
+  EXPECT_TRUE(untouched.P == joy.landmarks.P);
+  // Move contour_l2 onto the scan's edge, as an annotator would where the scanner saw nothing.
+  const int k = landmarks::index_of("contour_l2");
+  Eigen::Index edge_vertex = 0;
+  (joy.mesh.V.col(0)).maxCoeff(&edge_vertex);  // the scan's outermost vertex on the subject's left
+  landmarks::Landmarks clicked = joy.landmarks;
+  clicked.P.row(k) = joy.mesh.V.row(edge_vertex);
+  const double before = (clicked.P.row(k) - truth.P.row(k)).norm();
+  const auto fix = correspond::repair_edge_landmarks(neutral.landmarks, clicked, joy.mesh, q);
+  ASSERT_EQ(fix.replaced.size(), 1u);
+  EXPECT_EQ(fix.replaced[0], k);
+  const double after = (clicked.P.row(k) - truth.P.row(k)).norm();
+  EXPECT_GT(before, 5.0);
+  EXPECT_LT(after, 3.0) << "before " << before;
+  EXPECT_LT(fix.rigid_rms, 3.0);
 }
