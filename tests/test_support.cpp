@@ -25,9 +25,11 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-CliResult run_cli(const std::string& args) {
+CliResult run_cli(const std::string& args) { return run_cli_command(std::string("'") + FACERIG_CLI + "' " + args); }
+
+CliResult run_cli_command(const std::string& command_line) {
   CliResult r;
-  const std::string cmd = std::string("'") + FACERIG_CLI + "' " + args + " 2>&1";
+  const std::string cmd = command_line + " 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;
   std::array<char, 4096> buf;

@@ -24,6 +24,9 @@ struct CliResult {
 /// Runs the facerig CLI with `args` (a shell-quoted argument string).
 CliResult run_cli(const std::string& args);
 
+/// Runs any shell command line, output captured.
+CliResult run_cli_command(const std::string& command_line);
+
 /// A small test mesh: an n by n grid (a bumpy sheet, mm), per-vertex UVs, vertex
 /// colours, an 8x8 RGB texture, and one morph target "bump".
 Mesh grid_mesh(int n = 6);

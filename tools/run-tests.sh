@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command: installs what is missing, builds, runs every test (CTest).
 set -euo pipefail
-cd "$(dirname "$0")/.."
-tools/build.sh
+HERE="$(cd "$(dirname "$0")" && pwd)"
+cd "$HERE/.."
+"$HERE/build.sh"
 cd build
 ctest --output-on-failure -j "$(nproc)" "$@"

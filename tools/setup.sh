@@ -2,6 +2,7 @@
 # Installs every Debian package facerig needs to build, test and fuzz, where missing.
 # Safe to run again: it only calls apt-get when something is absent.
 set -euo pipefail
+HERE="$(cd "$(dirname "$0")" && pwd)"
 
 PACKAGES=(
   # build tools
@@ -14,6 +15,8 @@ PACKAGES=(
   # fuzzing (libFuzzer and the sanitizers)
   clang libclang-rt-14-dev
 )
+# Node.js runs the Khronos glTF validator in the tests; many images ship it already.
+command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || PACKAGES+=(nodejs npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -27,4 +30,11 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 else
   echo "facerig setup: all ${#PACKAGES[@]} packages present"
+fi
+
+# The glTF validator (npm), into tools/js/node_modules.
+cd "$HERE/js"
+if [ ! -d node_modules/gltf-validator ]; then
+  echo "facerig setup: npm install (gltf-validator)"
+  npm install --no-audit --no-fund --loglevel=error
 fi
