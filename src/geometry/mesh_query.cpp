@@ -34,6 +34,8 @@ MeshQuery::MeshQuery(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
   RTCDevice device = shared_device();
   scene_->scene = rtcNewScene(device);
   rtcSetSceneBuildQuality(scene_->scene, RTC_BUILD_QUALITY_MEDIUM);
+  // Robust traversal: without it a ray can slip between two triangles along their shared edge.
+  rtcSetSceneFlags(scene_->scene, RTC_SCENE_FLAG_ROBUST);
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
       geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), V.rows()));

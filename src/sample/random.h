@@ -38,7 +38,7 @@ class Rng {
   explicit Rng(std::uint64_t seed) : g_(static_cast<std::uint32_t>(mix64(seed) >> 32)) {}
   /// Uniform in [0, 1), 53 bits (genrand_res53).
   double uniform() {
-    const std::uint32_t a = g_() >> 5, b = g_() >> 6;
+    const auto a = static_cast<std::uint32_t>(g_() >> 5), b = static_cast<std::uint32_t>(g_() >> 6);
     return (double(a) * 67108864.0 + double(b)) * (1.0 / 9007199254740992.0);
   }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }

@@ -30,14 +30,6 @@ std::string error_of(const std::function<void()>& f) {
   return "";
 }
 
-// Mean and 95th percentile of a list.
-std::pair<double, double> mean_p95(std::vector<double> d) {
-  std::sort(d.begin(), d.end());
-  double s = 0;
-  for (double x : d) s += x;
-  return {s / double(d.size()), d[std::size_t(0.95 * double(d.size() - 1))]};
-}
-
 }  // namespace
 
 TEST(Template, IsAnAnnulusOf48Vertices74Triangles122Edges) {
