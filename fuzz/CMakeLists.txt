@@ -19,6 +19,18 @@ target_link_libraries(facerig_fuzz_entry PUBLIC facerig)
 target_compile_options(facerig_fuzz_entry PRIVATE ${FACERIG_WARNINGS} ${FACERIG_SANITIZE}
                        -fsanitize=fuzzer-no-link)
 
+option(FACERIG_FUZZ_INSTRUMENT_PARSERS
+       "Compile tinyobjloader and tinygltf from their headers into the fuzzers, instrumented" ON)
+if(FACERIG_FUZZ_INSTRUMENT_PARSERS)
+  target_sources(facerig_fuzz_entry PRIVATE instrumented_parsers.cpp)
+  target_link_libraries(facerig_fuzz_entry PRIVATE tinyobjloader::tinyobjloader_double
+                        TinyGLTF::TinyGLTF PkgConfig::STB)
+  # Their undefined behaviour is printed but does not stop the fuzzer (tools/fuzz.sh lists it,
+  # and what our code can prevent it guards against); their memory errors stop it.
+  set_source_files_properties(instrumented_parsers.cpp PROPERTIES COMPILE_OPTIONS
+                              "-w;-fsanitize-recover=undefined")
+endif()
+
 set(FACERIG_FUZZ_READERS obj ply glb landmarks pts ibug68 subject)
 set(FACERIG_FUZZERS)
 foreach(reader IN LISTS FACERIG_FUZZ_READERS)
@@ -35,3 +47,12 @@ add_custom_target(facerig_fuzzers DEPENDS ${FACERIG_FUZZERS})
 add_executable(fuzz_make_seeds EXCLUDE_FROM_ALL make_seeds.cpp)
 target_compile_options(fuzz_make_seeds PRIVATE ${FACERIG_WARNINGS})
 target_link_libraries(fuzz_make_seeds PRIVATE facerig)
+
+# With FACERIG_BUILD_TESTS=ON in this build folder too, ctest also replays the corpus
+# through the instrumented targets (the sanitizers then check the replay).
+if(FACERIG_BUILD_TESTS)
+  foreach(reader IN LISTS FACERIG_FUZZ_READERS)
+    add_test(NAME fuzz_corpus_${reader}
+             COMMAND ${reader}_fuzz -runs=0 -rss_limit_mb=2048 -timeout=10 ${CMAKE_SOURCE_DIR}/fuzz/corpus/${reader})
+  endforeach()
+endif()

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <set>
+#include <spdlog/spdlog.h>
 
 #include "core/error.h"
 #include "core/mesh.h"
@@ -48,6 +49,8 @@ void check_mesh(const Mesh& mesh, const std::string& reader) {
 }
 
 }  // namespace
+
+void quiet_logging() { spdlog::set_level(spdlog::level::off); }
 
 int fuzz_obj(const std::uint8_t* data, std::size_t size) {
   Mesh mesh;

@@ -18,6 +18,10 @@ struct InvariantViolation : std::logic_error {
   using std::logic_error::logic_error;
 };
 
+/// Turns logging off: the readers' warnings (e.g. an undecodable texture) would flood the
+/// fuzzer's output and slow it down. The fuzz targets call it from LLVMFuzzerInitialize.
+void quiet_logging();
+
 /// Each returns 0 (libFuzzer's convention); throws only what is a bug.
 int fuzz_obj(const std::uint8_t* data, std::size_t size);        // io::parse_obj
 int fuzz_ply(const std::uint8_t* data, std::size_t size);        // io::parse_ply

@@ -1,6 +1,11 @@
 // libFuzzer target: landmarks::parse_pts (300-W .pts). Run with tools/fuzz.sh pts.
 #include "fuzz_entry.h"
 
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  facerig::fuzz::quiet_logging();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return facerig::fuzz::fuzz_pts(data, size);
 }

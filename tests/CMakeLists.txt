@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(GLOB FACERIG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.cpp)
-add_executable(facerig_tests ${FACERIG_TEST_SOURCES} test_support.cpp)
+add_executable(facerig_tests ${FACERIG_TEST_SOURCES} test_support.cpp ${CMAKE_SOURCE_DIR}/fuzz/fuzz_entry.cpp)
 target_include_directories(facerig_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(facerig_tests PRIVATE ${FACERIG_WARNINGS})
 target_link_libraries(facerig_tests PRIVATE facerig GTest::gtest_main)

@@ -51,7 +51,7 @@ ninja -C "$build" -j "${FUZZ_BUILD_JOBS:-2}" "${targets[@]}"
 
 # ---- run, one fuzzer at a time
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1}
-export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1}
 status=0
 for r in "${run[@]}"; do
   work=$build/fuzz/$r

@@ -1,5 +1,6 @@
 #include "io/gltf.h"
 
+#include <stb_image.h>
 #include <tiny_gltf.h>
 
 #include <cstring>
@@ -52,26 +53,35 @@ double read_component(const unsigned char* p, int ct, bool normalized) {
   }
 }
 
-// Reads `count * ncomp` values from a buffer view region, checking every byte is inside it.
-void read_view(const tinygltf::Model& model, int view_index, std::size_t byte_offset,
-               std::size_t count, int ncomp, int ct, bool normalized, double* out,
-               const std::string& what) {
+// Where `count` elements of `elem` bytes start in a buffer view region (nullptr when count
+// is 0), checking every byte is inside it; `stride` is set to the view's.
+const unsigned char* view_data(const tinygltf::Model& model, int view_index, std::size_t byte_offset,
+                               std::size_t count, std::size_t elem, std::size_t& stride,
+                               const std::string& what) {
   if (view_index < 0 || view_index >= int(model.bufferViews.size()))
     throw Error(what + " names buffer view " + std::to_string(view_index) + ", which does not exist");
   const tinygltf::BufferView& view = model.bufferViews[view_index];
   if (view.buffer < 0 || view.buffer >= int(model.buffers.size()))
     throw Error(what + ": its buffer view names a missing buffer");
   const auto& data = model.buffers[view.buffer].data;
-  const std::size_t elem = std::size_t(component_size(ct)) * ncomp;
-  const std::size_t stride = view.byteStride ? view.byteStride : elem;
-  if (count == 0) return;
+  stride = view.byteStride ? view.byteStride : elem;
+  if (count == 0) return nullptr;
   if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset)
     throw Error(what + ": buffer view lies outside its buffer");
   if (byte_offset > view.byteLength || elem > view.byteLength - byte_offset ||
       (count - 1) > (view.byteLength - byte_offset - elem) / stride)
     throw Error(what + ": accessor reads past the end of its buffer view");
-  const unsigned char* base = data.data() + view.byteOffset + byte_offset;
+  return data.data() + view.byteOffset + byte_offset;
+}
+
+// Reads `count * ncomp` values from a buffer view region, checking every byte is inside it.
+void read_view(const tinygltf::Model& model, int view_index, std::size_t byte_offset,
+               std::size_t count, int ncomp, int ct, bool normalized, double* out,
+               const std::string& what) {
   const int cs = component_size(ct);
+  std::size_t stride = 0;
+  const unsigned char* base =
+      view_data(model, view_index, byte_offset, count, std::size_t(cs) * ncomp, stride, what);
   for (std::size_t i = 0; i < count; ++i)
     for (int k = 0; k < ncomp; ++k)
       out[i * ncomp + k] = read_component(base + i * stride + std::size_t(k) * cs, ct, normalized);
@@ -90,6 +100,18 @@ Eigen::MatrixXd read_accessor(const tinygltf::Model& model, int index, int want_
     throw Error(what + ": expected " + std::to_string(want_components) + " components, found " +
                 std::to_string(ncomp));
   if (a.count > (std::size_t(1) << 28)) throw Error(what + ": accessor count is implausibly large");
+  // The count must be backed by bytes before it is allocated: its view must hold it, and
+  // one without a view (zeros but for its sparse entries) may not outnumber the buffers' bytes.
+  if (a.bufferView >= 0) {
+    std::size_t stride = 0;
+    view_data(model, a.bufferView, a.byteOffset, a.count, std::size_t(cs) * ncomp, stride, what);
+  } else {
+    std::size_t bytes = 0;
+    for (const auto& b : model.buffers) bytes += b.data.size();
+    if (a.count > bytes)
+      throw Error(what + ": accessor without a buffer view claims " + std::to_string(a.count) +
+                  " elements, more than the file's " + std::to_string(bytes) + " buffer bytes");
+  }
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> M =
       Eigen::MatrixXd::Zero(Eigen::Index(a.count), ncomp);
   if (a.bufferView >= 0)
@@ -293,6 +315,8 @@ Mesh mesh_from_model(const tinygltf::Model& model, const std::string& source,
   if (all_ids && !IDs.empty()) {
     // Written by facerig with seams split: merge the copies back into one vertex each.
     const Eigen::MatrixXd ids = stack(IDs, 1);
+    // allFinite first: minCoeff/maxCoeff do not see a NaN reliably, and NaN has no index.
+    if (!ids.allFinite()) throw Error(what + ": _VERTEX_ID holds a value that is not finite");
     const double max_id = ids.maxCoeff();
     if (!(ids.minCoeff() >= 0 && max_id < double(offset)))
       throw Error(what + ": _VERTEX_ID values out of range");
@@ -384,12 +408,30 @@ void check_glb_container(std::string_view bytes, const std::string& source) {
   if (first) throw Error(source + ": GLB has no JSON chunk");
 }
 
+// What decode_gltf_image needs: whether to decode, and the model being loaded.
+struct ImageLoad {
+  bool load_texture = true;
+  const tinygltf::Model* model = nullptr;
+};
+
 // Images through our own decoder: keeps the channel count (tinygltf's forces RGBA) and
 // lets a caller that wants no texture skip decoding.
 bool decode_gltf_image(tinygltf::Image* image, const int, std::string* err, std::string*, int, int,
                        const unsigned char* bytes, int size, void* user) {
-  if (!*static_cast<const bool*>(user)) return true;  // textures not wanted
+  const ImageLoad& load = *static_cast<const ImageLoad*>(user);
+  if (!load.load_texture) return true;  // textures not wanted
   try {
+    // tinygltf hands over a buffer view's bytes without checking the view lies inside its buffer.
+    if (image->bufferView >= 0 && size > 0) {
+      std::size_t stride = 0;
+      view_data(*load.model, image->bufferView, 0, 1, std::size_t(size), stride, "embedded image");
+    }
+    // Sizes first: a few header bytes can claim a 32000 x 32000 JPEG (GBs and a minute to decode).
+    constexpr int max_side = 16384;  // the largest texture GPUs take
+    int w = 0, h = 0, n = 0;
+    if (size > 0 && stbi_info_from_memory(bytes, size, &w, &h, &n) && (w > max_side || h > max_side))
+      throw Error("embedded image: " + std::to_string(w) + " x " + std::to_string(h) +
+                  " pixels, more than " + std::to_string(max_side) + " a side");
     const Image img = decode_image(bytes, std::size_t(std::max(size, 0)), "embedded image");
     image->width = img.width;
     image->height = img.height;
@@ -409,8 +451,9 @@ bool decode_gltf_image(tinygltf::Image* image, const int, std::string* err, std:
 tinygltf::Model load_model(std::string_view bytes, const std::string& source, bool binary,
                            const std::string& base_dir, bool load_texture) {
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(decode_gltf_image, &load_texture);
   tinygltf::Model model;
+  ImageLoad image_load{load_texture, &model};
+  loader.SetImageLoader(decode_gltf_image, &image_load);
   std::string err, warn;
   bool ok = false;
   if (binary) {

@@ -23,6 +23,22 @@ struct NoMaterials : tinyobj::MaterialReader {
   }
 };
 
+// tinyobjloader casts the joint ids of `vw` lines (its skin-weight extension, unused here)
+// to int unchecked, undefined behaviour for 1e308: such lines become comments before it reads.
+std::string without_skin_weights(std::string_view text) {
+  std::string out(text);
+  for (std::size_t at = 0; at < out.size();) {
+    std::size_t end = out.find_first_of("\r\n", at);
+    if (end == std::string::npos) end = out.size();
+    const std::size_t t = out.find_first_not_of(" \t", at);
+    if (t < end && end - t > 2 && out[t] == 'v' && out[t + 1] == 'w' &&
+        (out[t + 2] == ' ' || out[t + 2] == '\t'))
+      out[t] = '#';
+    at = end + 1;
+  }
+  return out;
+}
+
 Mesh parse_obj_stream(std::istream& in, tinyobj::MaterialReader& materials,
                       const std::string& source, std::string* texture_name) {
   tinyobj::attrib_t attrib;
@@ -62,6 +78,9 @@ Mesh parse_obj_stream(std::istream& in, tinyobj::MaterialReader& materials,
   }
   mesh.F.resize(static_cast<Eigen::Index>(nf), 3);
   const auto ntc = static_cast<Eigen::Index>(attrib.texcoords.size() / 2);
+  // Else FTC would index an empty TC, which validate_mesh does not look at.
+  if (any_uv && ntc == 0)
+    throw Error(source + ": faces name texture coordinates but the file has no 'vt' lines");
   if (any_uv) {
     // Corners without a coordinate get one extra (0,0) entry, so FTC stays complete.
     mesh.TC.resize(ntc + (all_uv ? 0 : 1), 2);
@@ -101,7 +120,7 @@ Mesh parse_obj_stream(std::istream& in, tinyobj::MaterialReader& materials,
 }  // namespace
 
 Mesh parse_obj(std::string_view text, const std::string& source) {
-  std::istringstream in{std::string(text)};
+  std::istringstream in{without_skin_weights(text)};
   NoMaterials none;
   std::string texture;
   Mesh mesh = parse_obj_stream(in, none, source, &texture);
@@ -110,8 +129,7 @@ Mesh parse_obj(std::string_view text, const std::string& source) {
 }
 
 Mesh read_obj(const fs::path& path, bool load_texture) {
-  const std::string text = read_file(path);
-  std::istringstream in(text);
+  std::istringstream in(without_skin_weights(read_file(path)));
   std::string base = path.parent_path().string();
   if (!base.empty()) base += "/";
   tinyobj::MaterialFileReader materials(base);

@@ -227,7 +227,8 @@ Mesh parse_ply(std::string_view bytes, const std::string& source) {
           const Property& p = e.properties[k];
           if (p.is_list) {
             const double c = body.read(p.count_type, what.c_str());
-            if (c < 0 || c > 1e6) throw Error(source + ": bad list length in " + what);
+            // Negated so that a NaN count (float count type) is refused too.
+            if (!(c >= 0 && c <= 1e6)) throw Error(source + ": bad list length in " + what);
             for (int j = 0; j < int(c); ++j) body.read(p.type, what.c_str());
             values[k] = 0;
           } else {
@@ -282,7 +283,7 @@ Mesh parse_ply(std::string_view bytes, const std::string& source) {
                                         : Eigen::Vector3i(-1, -1, -1));
         }
       }
-    } else {
+    } else if (!e.properties.empty()) {  // without properties it holds no bytes, whatever its count
       for (std::size_t i = 0; i < e.count; ++i)
         for (const Property& p : e.properties) {
           if (!p.is_list) {

@@ -52,8 +52,16 @@ Landmarks parse_landmarks(std::string_view text, const std::string& source) {
   std::string repeated;
   bool in_landmarks = false;
   std::string last_key, last_landmark;
+  constexpr int max_depth = 64;  // a landmark file has 3 levels
+  bool too_deep = false;
   nlohmann::json::parser_callback_t cb = [&](int d, nlohmann::json::parse_event_t event,
                                              nlohmann::json& parsed) {
+    // Deeper values are dropped unbuilt: dump() and copies recurse and would overflow the stack.
+    if ((event == nlohmann::json::parse_event_t::object_start ||
+         event == nlohmann::json::parse_event_t::array_start) && d >= max_depth) {
+      too_deep = true;
+      return false;
+    }
     if (event == nlohmann::json::parse_event_t::key) {
       if (d == 1) last_key = parsed.get<std::string>();
       if (d == 2 && in_landmarks) {
@@ -77,6 +85,7 @@ Landmarks parse_landmarks(std::string_view text, const std::string& source) {
                                ? " at landmark '" + last_landmark + "'" : "";
     throw Error(source + ": not valid JSON" + at + " (" + e.what() + ")");
   }
+  if (too_deep) throw Error(source + ": JSON nested more than " + std::to_string(max_depth) + " levels deep");
   if (!doc.is_object()) throw Error(source + ": a landmark file must be a JSON object");
   if (!doc.contains("convention"))
     throw Error(source + ": no \"convention\" (expected \"facerig-48\")");
