@@ -12,6 +12,7 @@
 #include "geometry/mesh_query.h"
 #include "io/mesh_io.h"
 #include "io/subject.h"
+#include "landmarks/ibug68.h"
 #include "template/subdivide.h"
 #include "template/template.h"
 #include "test_support.h"
@@ -227,4 +228,34 @@ TEST(LandmarkRepair, ContourPointsClickedOnTheScanEdgeArePredictedFromTheNeutral
   EXPECT_GT(before, 5.0);
   EXPECT_LT(after, 3.0) << "before " << before;
   EXPECT_LT(fix.rigid_rms, 3.0);
+}
+
+TEST(CorrespondShared, FlameScanWithItsJawLineFilledFromIct) {
+  // The flame scan gives iBUG 18..68; the jaw line comes from the ICT neutral's 68 points.
+  FACERIG_REQUIRE_SHARED("scans/flame-scan");
+  FACERIG_REQUIRE_SHARED("ict");
+  const fs::path ict = test::shared_data() / "ict";
+  const Mesh ict_mesh = io::read_mesh(ict / "generic_neutral_mesh.obj", {.load_texture = false});
+  landmarks::Ibug68 reference;
+  std::ifstream ids(ict / "ict_multipie68_landmark_vertex_indices.txt");
+  std::string line;
+  int k = 0;
+  while (std::getline(ids, line))
+    if (!line.empty() && line[0] != '#') reference.points[k++] = ict_mesh.V.row(std::stoi(line)).transpose();
+  ASSERT_EQ(k, 68);
+  const fs::path dir = test::shared_data() / "scans/flame-scan";
+  const Mesh scan = io::read_mesh(dir / "scan.obj");
+  const geometry::MeshQuery q(scan.V, scan.F);
+  landmarks::Ibug68 ib = landmarks::read_ibug68(dir / "scan_lmks_51.txt");
+  const auto filled = landmarks::fill_missing_ibug68(ib, reference, q, "flame");
+  EXPECT_EQ(filled.size(), 17u);
+  const auto conv = landmarks::landmarks_from_ibug68(ib, q, "flame");
+  const auto r = correspond::correspond(scan, q, conv.landmarks, {}, "flame");
+  EXPECT_EQ(r.mesh.V.rows(), 9648);
+  const double h = landmarks::face_size(conv.landmarks);
+  EXPECT_GT(h, 0.09);  // metres
+  EXPECT_LT(h, 0.15);
+  EXPECT_LT(r.residual.mean, 1e-3 * h);
+  EXPECT_LT(r.steps.back().missed, 9648 / 50);
+  EXPECT_LT(r.steps.back().flipped, 30);
 }
