@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -263,9 +264,26 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
   }
   r.mesh.units = scan.units;
   const StepReport& last = r.steps.empty() ? StepReport{} : r.steps.back();
-  if (last.vertices > 0 && last.missed > last.vertices / 10)
+  if (last.vertices > 0 && last.missed > last.vertices / 10) {
+    // Name the landmarks the uncovered vertices cluster around.
+    std::array<int, landmarks::kCount> near{};
+    for (Eigen::Index i = 48; i < V.rows(); ++i) {
+      if (anchors[std::size_t(i)].face >= 0) continue;
+      Eigen::Index best = 0;
+      (lm.P.rowwise() - V.row(i)).rowwise().squaredNorm().minCoeff(&best);
+      ++near[std::size_t(best)];
+    }
+    std::vector<int> order(landmarks::kCount);
+    for (int k = 0; k < landmarks::kCount; ++k) order[std::size_t(k)] = k;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return near[std::size_t(a)] > near[std::size_t(b)]; });
+    std::string where;
+    for (int k = 0; k < 5 && near[std::size_t(order[std::size_t(k)])] > 0; ++k)
+      where += (k ? ", " : "") + std::string(landmarks::names()[order[std::size_t(k)]]) + " (" +
+               std::to_string(near[std::size_t(order[std::size_t(k)])]) + ")";
     r.warnings.push_back(source + ": " + std::to_string(last.missed) + " of " + std::to_string(last.vertices) +
-                         " vertices found no scan within reach: does the scan cover the face inside the landmarks?");
+                         " vertices found no scan within reach: does the scan cover the face inside the landmarks? "
+                         "Most lie near " + where);
+  }
   r.total_ms = ms_since(t_start);
   return r;
 }

@@ -171,6 +171,7 @@ TEST(Correspond, AScanThatDoesNotCoverTheTemplateWarns) {
   const auto r = correspond::correspond(cropped, c.landmarks, {}, "cropped.ply");
   ASSERT_FALSE(r.warnings.empty());
   EXPECT_NE(r.warnings[0].find("cover"), std::string::npos);
+  EXPECT_NE(r.warnings[0].find("Most lie near"), std::string::npos) << r.warnings[0];
 }
 
 TEST(CorrespondCli, SubjectFolderWritesEveryCaptureAndAReport) {
