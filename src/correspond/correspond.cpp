@@ -64,6 +64,7 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
   // two thin triangles at a mouth corner can tip over with landmark noise (a warning); many
   // mean swapped or misplaced points (an error).
   const Eigen::Vector3d forward = face_forward(lm);
+  const double h = landmarks::face_size(lm);
   {
     std::string folded;
     int n_folded = 0;
@@ -97,7 +98,7 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
   {
     double votes = 0;
     for (int i = 0; i < landmarks::kCount; ++i)
-      if (const auto c = query.closest_point(lm[i].transpose())) votes += scan_fn.row(c->face).dot(forward);
+      if (const auto c = query.closest_point(lm[i].transpose(), 0.05 * h)) votes += scan_fn.row(c->face).dot(forward);
     if (votes < 0) scan_fn = -scan_fn;
   }
 
@@ -143,7 +144,7 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
     tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, V.rows(), 256), [&](const auto& range) {
       for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
         if (i < 48) {
-          if (const auto c = query.closest_point(before.row(i).transpose()))
+          if (const auto c = query.closest_point(before.row(i).transpose(), 0.05 * h))
             anchors[std::size_t(i)] = {c->face, c->bary};
           continue;
         }
@@ -235,7 +236,9 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
     for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
       Anchor a = anchors[std::size_t(i)];
       if (a.face < 0 || i < 48) {
-        const auto c = query.closest_point(V.row(i).transpose());
+        // Bounded first (fast); an unbounded search only for vertices far off the scan.
+        auto c = query.closest_point(V.row(i).transpose(), h);
+        if (!c) c = query.closest_point(V.row(i).transpose());
         if (!c) continue;
         dist[std::size_t(i)] = c->distance;
         if (a.face < 0) a = Anchor{c->face, c->bary};

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 
@@ -14,7 +15,7 @@ namespace {
 // One Embree device for the process: creating one costs milliseconds and threads.
 RTCDevice shared_device() {
   static RTCDevice device = [] {
-    RTCDevice d = rtcNewDevice("verbose=0");
+    RTCDevice d = rtcNewDevice(std::getenv("FACERIG_EMBREE_CONFIG") ? std::getenv("FACERIG_EMBREE_CONFIG") : "verbose=0");
     if (!d) throw Error("Embree: cannot create a device");
     return d;
   }();
@@ -33,7 +34,9 @@ MeshQuery::MeshQuery(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
     : V_(V), F_(F), scene_(std::make_unique<Scene>()) {
   RTCDevice device = shared_device();
   scene_->scene = rtcNewScene(device);
-  rtcSetSceneBuildQuality(scene_->scene, RTC_BUILD_QUALITY_MEDIUM);
+  // Low quality builds several times faster; our few tens of thousands of queries per
+  // scan do not earn back a better tree.
+  rtcSetSceneBuildQuality(scene_->scene, RTC_BUILD_QUALITY_LOW);
   // Robust traversal: without it a ray can slip between two triangles along their shared edge.
   rtcSetSceneFlags(scene_->scene, RTC_SCENE_FLAG_ROBUST);
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -50,17 +53,23 @@ MeshQuery::MeshQuery(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
   rtcReleaseGeometry(geom);
   rtcCommitScene(scene_->scene);
 
-  std::vector<bool> used(V.rows(), false);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) used[F(f, k)] = true;
-  Eigen::MatrixXd U(std::count(used.begin(), used.end(), true), 3);
-  for (Eigen::Index i = 0, r = 0; i < V.rows(); ++i)
-    if (used[i]) U.row(r++) = V.row(i);
-  used_vertices_ = std::make_unique<NearestPoints>(U);
-  coordinate_scale_ = U.rows() ? U.cwiseAbs().maxCoeff() : 0.0;
+  coordinate_scale_ = V.rows() ? V.cwiseAbs().maxCoeff() : 0.0;
 }
 
 MeshQuery::~MeshQuery() = default;
+
+const NearestPoints& MeshQuery::used_vertices() const {
+  std::call_once(used_vertices_once_, [this] {
+    std::vector<bool> used(std::size_t(V_.rows()), false);
+    for (Eigen::Index f = 0; f < F_.rows(); ++f)
+      for (int k = 0; k < 3; ++k) used[std::size_t(F_(f, k))] = true;
+    Eigen::MatrixXd U(std::count(used.begin(), used.end(), true), 3);
+    for (Eigen::Index i = 0, r = 0; i < V_.rows(); ++i)
+      if (used[std::size_t(i)]) U.row(r++) = V_.row(i);
+    used_vertices_ = std::make_unique<NearestPoints>(U);
+  });
+  return *used_vertices_;
+}
 
 std::optional<SurfacePoint> MeshQuery::first_hit(const Eigen::Vector3d& origin,
                                                  const Eigen::Vector3d& dir, double t_min,
@@ -171,8 +180,8 @@ std::optional<SurfacePoint> MeshQuery::closest_point(const Eigen::Vector3d& p,
   query.time = 0;
   // Embree prunes by the radius, so start tight: the nearest used vertex is on the surface.
   double radius = max_distance + slack;
-  if (auto [id, d2] = used_vertices_->nearest(p); id >= 0)
-    radius = std::min(radius, std::sqrt(d2) + slack);
+  if (!std::isfinite(radius))
+    if (auto [id, d2] = used_vertices().nearest(p); id >= 0) radius = std::sqrt(d2) + slack;
   query.radius = std::isfinite(radius) ? static_cast<float>(radius)
                                        : std::numeric_limits<float>::infinity();
   RTCPointQueryContext context;

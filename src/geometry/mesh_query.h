@@ -2,6 +2,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <memory>
+#include <mutex>
 #include <limits>
 #include <optional>
 
@@ -33,7 +34,9 @@ class MeshQuery {
                                         double t_min = 0,
                                         double t_max = std::numeric_limits<double>::infinity()) const;
 
-  /// Closest point of the surface to p, searching no farther than max_distance.
+  /// Closest point of the surface to p, searching no farther than max_distance. A finite
+  /// bound is fastest; an infinite one first finds the nearest vertex (a kd-tree built on
+  /// the first such call).
   std::optional<SurfacePoint> closest_point(
       const Eigen::Vector3d& p, double max_distance = std::numeric_limits<double>::infinity()) const;
 
@@ -46,7 +49,10 @@ class MeshQuery {
   struct Scene;
   std::unique_ptr<Scene> scene_;
   // Vertices used by a face: the nearest one bounds the search radius of closest_point.
-  std::unique_ptr<NearestPoints> used_vertices_;
+  // Built lazily: many users only ever ask bounded queries.
+  mutable std::unique_ptr<NearestPoints> used_vertices_;
+  mutable std::once_flag used_vertices_once_;
+  const NearestPoints& used_vertices() const;
   double coordinate_scale_ = 0;  // largest |coordinate|, for float rounding margins
 };
 
