@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 #include <sys/wait.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 namespace facerig::test {
@@ -75,30 +77,34 @@ Mesh grid_mesh(int n) {
 }
 
 fs::path sample_subject() {
-  // Generated once and reused by later test processes while the CLI binary is unchanged:
-  // ctest runs each test in its own process.
+  // Generated once and reused by later test processes while the CLI binary is unchanged
+  // (ctest runs each test in its own process). A lock file serialises the check, so
+  // parallel tests never read a subject another process is still writing.
   static fs::path dir = fs::path(FACERIG_BINARY_DIR) / "test-data" / "sample-seed1";
   static std::once_flag once;
   std::call_once(once, [] {
     std::error_code ec;
+    fs::create_directories(dir.parent_path(), ec);
+    const int lock = ::open((dir.parent_path() / ".sample.lock").c_str(), O_CREAT | O_RDWR, 0644);
+    if (lock >= 0) ::flock(lock, LOCK_EX);
     const auto stamp_of_cli = std::to_string(fs::last_write_time(FACERIG_CLI, ec).time_since_epoch().count());
-    const fs::path stamp = dir / ".cli-stamp";
-    std::ifstream in(stamp);
     std::string old;
-    std::getline(in, old);
-    if (old == stamp_of_cli && fs::exists(dir / "subject.json", ec)) return;
-    // Write beside, then rename: two test processes may race here.
-    const fs::path tmp = dir.string() + ".tmp" + std::to_string(::getpid());
-    fs::remove_all(tmp, ec);
-    const CliResult r = run_cli("sample --quiet --seed 1 -o '" + tmp.string() + "'");
-    if (r.exit_code != 0) {
-      ADD_FAILURE() << "facerig sample failed: " << r.output;
-      return;
+    {
+      std::ifstream in(dir / ".cli-stamp");
+      std::getline(in, old);
     }
-    std::ofstream(tmp / ".cli-stamp") << stamp_of_cli << "\n";
-    fs::remove_all(dir, ec);
-    fs::rename(tmp, dir, ec);
-    if (ec) fs::remove_all(tmp, ec);  // another process won the race; its copy is as good
+    if (old != stamp_of_cli || !fs::exists(dir / "subject.json", ec)) {
+      fs::remove_all(dir, ec);
+      const CliResult r = run_cli("sample --quiet --seed 1 -o '" + dir.string() + "'");
+      if (r.exit_code != 0)
+        ADD_FAILURE() << "facerig sample failed: " << r.output;
+      else
+        std::ofstream(dir / ".cli-stamp") << stamp_of_cli << "\n";
+    }
+    if (lock >= 0) {
+      ::flock(lock, LOCK_UN);
+      ::close(lock);
+    }
   });
   return dir;
 }
