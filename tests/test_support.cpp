@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include "core/error.h"
+
 #include <array>
 #include <cstdio>
 #include <mutex>
@@ -12,6 +14,15 @@
 
 namespace facerig::test {
 namespace fs = std::filesystem;
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 fs::path shared_data() {
   const fs::path p = fs::path(FACERIG_SOURCE_DIR).parent_path() / "shared" / "data";

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "core/mesh.h"
@@ -26,6 +27,9 @@ CliResult run_cli(const std::string& args);
 
 /// Runs any shell command line, output captured.
 CliResult run_cli_command(const std::string& command_line);
+
+/// The message of the facerig::Error `f` throws, or "" when it throws none.
+std::string error_of(const std::function<void()>& f);
 
 /// A small test mesh: an n by n grid (a bumpy sheet, mm), per-vertex UVs, vertex
 /// colours, an 8x8 RGB texture, and one morph target "bump".

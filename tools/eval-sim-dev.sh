@@ -22,7 +22,8 @@ if ((${#subjects[@]} == 0)); then
 fi
 mkdir -p "$OUT"
 for s in "${subjects[@]}"; do
-  build/facerig correspond --quiet --subject "$SHARED/data/sim-dev/$s" -o "$OUT/$s" >/dev/null
+  # FACERIG_CORRESPOND_ARGS adds options (e.g. --trust-landmarks for the paper's pinning).
+  build/facerig correspond --quiet ${FACERIG_CORRESPOND_ARGS:-} --subject "$SHARED/data/sim-dev/$s" -o "$OUT/$s" >/dev/null
   $PY "$SHARED/tools/scansim/scansim.py" eval-correspondence --subject "$SHARED/data/sim-dev/$s" \
       --result-dir "$OUT/$s" --landmark-vertices first48 --out "$OUT/$s.eval.json" >/dev/null
   $PY - "$OUT/$s.eval.json" "$s" <<'PY'
@@ -30,10 +31,23 @@ import json, sys
 r = json.load(open(sys.argv[1]))
 print(f"{sys.argv[2]}")
 print(f"  {'expression':10s} {'drift mean':>10s} {'p95':>7s} {'inside mean':>11s} {'p95':>7s} {'resid mean':>10s} {'p95':>7s}")
-per = r.get("per_expression", r.get("expressions", r))
+per = r["expressions"]
 for name, e in per.items():
     if not isinstance(e, dict) or "drift" not in e: continue
     d, di, rs = e["drift"], e.get("drift_inside", e["drift"]), e["residual_to_scan"]
     print(f"  {name:10s} {d['mean']:10.3f} {d['p95']:7.3f} {di['mean']:11.3f} {di['p95']:7.3f} {rs['mean']:10.3f} {rs['p95']:7.3f}")
 PY
 done
+# Averages over every expression scan (neutral excluded), as the issue reports them.
+/usr/bin/python3 - "$OUT" "${subjects[@]}" <<'PY'
+import json, sys
+out, subs = sys.argv[1], sys.argv[2:]
+m, p = [], []
+for s in subs:
+    r = json.load(open(f"{out}/{s}.eval.json"))
+    for name, e in r["expressions"].items():
+        if name == "neutral" or "drift" not in e: continue
+        m.append(e["drift"]["mean"]); p.append(e["drift"]["p95"])
+if m:
+    print(f"average over {len(m)} expression scans: drift mean {sum(m)/len(m):.2f} mm, p95 {sum(p)/len(p):.2f} mm")
+PY

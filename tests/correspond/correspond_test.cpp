@@ -19,17 +19,10 @@
 
 namespace fs = std::filesystem;
 using namespace facerig;
+using facerig::test::error_of;
 
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 }  // namespace
 

@@ -13,6 +13,7 @@
 
 namespace fs = std::filesystem;
 using namespace facerig;
+using facerig::test::error_of;
 
 namespace {
 
@@ -41,14 +42,6 @@ std::string vertex_map() {
   return j.dump();
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 void set_json(const fs::path& dir, std::string text) {
   const auto at = text.find("VERTS");

@@ -14,6 +14,7 @@
 
 namespace fs = std::filesystem;
 using namespace facerig;
+using facerig::test::error_of;
 using landmarks::Landmarks;
 
 namespace {
@@ -24,14 +25,6 @@ Landmarks numbered_landmarks() {
   return l;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 }  // namespace
 
