@@ -25,8 +25,7 @@ struct NoMaterials : tinyobj::MaterialReader {
 
 // tinyobjloader casts the joint ids of `vw` lines (its skin-weight extension, unused here)
 // to int unchecked, undefined behaviour for 1e308: such lines become comments before it reads.
-std::string without_skin_weights(std::string_view text) {
-  std::string out(text);
+void drop_skin_weights(std::string& out) {
   for (std::size_t at = 0; at < out.size();) {
     std::size_t end = out.find_first_of("\r\n", at);
     if (end == std::string::npos) end = out.size();
@@ -36,8 +35,13 @@ std::string without_skin_weights(std::string_view text) {
       out[t] = '#';
     at = end + 1;
   }
-  return out;
 }
+
+// An istream over bytes already in memory: tinyobjloader reads a stream, and copying a
+// 10 MB scan into an istringstream costs more than parsing it.
+struct MemoryStream : std::streambuf {
+  explicit MemoryStream(std::string& bytes) { setg(bytes.data(), bytes.data(), bytes.data() + bytes.size()); }
+};
 
 Mesh parse_obj_stream(std::istream& in, tinyobj::MaterialReader& materials,
                       const std::string& source, std::string* texture_name) {
@@ -120,7 +124,10 @@ Mesh parse_obj_stream(std::istream& in, tinyobj::MaterialReader& materials,
 }  // namespace
 
 Mesh parse_obj(std::string_view text, const std::string& source) {
-  std::istringstream in{without_skin_weights(text)};
+  std::string bytes(text);
+  drop_skin_weights(bytes);
+  MemoryStream buffer(bytes);
+  std::istream in(&buffer);
   NoMaterials none;
   std::string texture;
   Mesh mesh = parse_obj_stream(in, none, source, &texture);
@@ -129,7 +136,10 @@ Mesh parse_obj(std::string_view text, const std::string& source) {
 }
 
 Mesh read_obj(const fs::path& path, bool load_texture) {
-  std::istringstream in(without_skin_weights(read_file(path)));
+  std::string bytes = read_file(path);
+  drop_skin_weights(bytes);
+  MemoryStream buffer(bytes);
+  std::istream in(&buffer);
   std::string base = path.parent_path().string();
   if (!base.empty()) base += "/";
   tinyobj::MaterialFileReader materials(base);
