@@ -15,6 +15,11 @@ Image decode_image(const std::uint8_t* data, std::size_t size, const std::string
   if (size == 0) throw Error(source + ": empty image");
   if (size > std::size_t(INT32_MAX)) throw Error(source + ": image too large");
   int w = 0, h = 0, n = 0;
+  // Sizes first: a few header bytes can claim a 32000 x 32000 image (GBs and a minute).
+  constexpr int max_side = 16384;  // the largest texture GPUs take
+  if (stbi_info_from_memory(data, static_cast<int>(size), &w, &h, &n) && (w > max_side || h > max_side))
+    throw Error(source + ": image of " + std::to_string(w) + " x " + std::to_string(h) + " pixels, more than " +
+                std::to_string(max_side) + " a side");
   stbi_uc* pixels = stbi_load_from_memory(data, static_cast<int>(size), &w, &h, &n, 0);
   if (!pixels) throw Error(source + ": cannot decode image (" + stbi_failure_reason() + ")");
   Image image;

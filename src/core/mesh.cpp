@@ -38,6 +38,8 @@ void validate_mesh(const Mesh& m, const std::string& source) {
   if (auto r = first_non_finite(m.V); !r.empty())
     throw Error(source + ": vertex " + r + " has a non-finite coordinate");
   check_ids(m.F, m.V.rows(), source, "vertex", "vertices");
+  if (m.TC.rows() == 0 && m.FTC.rows() > 0)
+    throw Error(source + ": faces name texture coordinates but there are none");
   if (m.TC.rows() > 0) {
     if (m.TC.cols() != 2) throw Error(source + ": texture coordinates must have 2 columns");
     if (m.FTC.rows() != m.F.rows() || m.FTC.cols() != 3)

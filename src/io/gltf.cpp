@@ -448,10 +448,21 @@ bool decode_gltf_image(tinygltf::Image* image, const int, std::string* err, std:
   return true;
 }
 
+// Bytes parsed from memory have no folder: they may not open files named by their URIs
+// (a GLB naming /etc/passwd would have it read).
+bool no_file_exists(const std::string&, void*) { return false; }
+std::string keep_path(const std::string& path, void*) { return path; }
+bool no_file_read(std::vector<unsigned char>*, std::string* err, const std::string& path, void*) {
+  if (err) *err += "external file '" + path + "' not read (bytes parsed from memory)\n";
+  return false;
+}
+bool no_file_write(std::string*, const std::string&, const std::vector<unsigned char>&, void*) { return false; }
+
 tinygltf::Model load_model(std::string_view bytes, const std::string& source, bool binary,
                            const std::string& base_dir, bool load_texture) {
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
+  if (base_dir.empty()) loader.SetFsCallbacks({no_file_exists, keep_path, no_file_read, no_file_write, nullptr});
   ImageLoad image_load{load_texture, &model};
   loader.SetImageLoader(decode_gltf_image, &image_load);
   std::string err, warn;

@@ -251,3 +251,23 @@ TEST(MeshIoShared, MediapipeObj) {
   EXPECT_EQ(m.V.rows(), 468);
   EXPECT_EQ(m.F.rows(), 898);
 }
+
+TEST(MeshIo, GlbBytesInMemoryNeverOpenFilesTheyName) {
+  std::string json = R"({"asset":{"version":"2.0"},"buffers":[{"uri":"/etc/passwd","byteLength":12}],)"
+                     R"("bufferViews":[{"buffer":0,"byteLength":12}],)"
+                     R"("accessors":[{"bufferView":0,"componentType":5126,"count":1,"type":"VEC3"}],)"
+                     R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})";
+  while (json.size() % 4) json += ' ';
+  std::string glb = "glTF";
+  auto u32 = [&](std::uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(2);
+  u32(std::uint32_t(12 + 8 + json.size()));
+  u32(std::uint32_t(json.size()));
+  u32(0x4E4F534A);
+  glb += json;
+  const std::string e = test::error_of([&] { io::parse_glb(glb, "mem.glb"); });
+  EXPECT_NE(e.find("mem.glb"), std::string::npos) << e;
+  // Refused before opening it (before the fix, tinygltf read it and compared its size).
+  EXPECT_TRUE(e.find("not found") != std::string::npos || e.find("not read") != std::string::npos) << e;
+  EXPECT_EQ(e.find("size"), std::string::npos) << e;
+}
