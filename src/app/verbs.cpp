@@ -9,6 +9,7 @@
 #include "correspond/correspond.h"
 #include "correspond/drift.h"
 #include "correspond/landmark_repair.h"
+#include "correspond/subject.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "geometry/mesh_query.h"
@@ -195,41 +196,34 @@ struct SubjectRun {
   std::vector<correspond::CorrespondResult> results;  // in capture order
 };
 
-// Every capture of a subject, the neutral first; expressions get their edge landmarks
-// repaired from the neutral unless `trust_landmarks`.
+// Every capture of a subject corresponded and written to OUT/<capture>.<format>, with the report.
 SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, const fs::path& out,
                               const std::string& format, bool trust_landmarks, bool quiet) {
-  using Clock = std::chrono::steady_clock;
   SubjectRun run;
   run.report["subject"] = s.name;
   run.report["steps"] = steps;
   run.report["landmarks"] = trust_landmarks ? "pinned as given" : "contour points on a scan edge predicted from the neutral";
   Progress progress("correspond", int(s.captures.size()), quiet);
-  landmarks::Landmarks neutral_landmarks;
-  int done = 0;
-  for (const auto& e : s.captures) {
-    auto t = Clock::now();
-    io::Capture cap = io::load_capture(s, e, /*all_textures=*/true);
-    const double read_ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-    nlohmann::ordered_json repaired = nlohmann::ordered_json::object();
-    if (e.name == "neutral") {
-      neutral_landmarks = cap.landmarks;
-    } else if (!trust_landmarks) {
-      const geometry::MeshQuery q(cap.mesh.V, cap.mesh.F);
-      const auto fix = correspond::repair_edge_landmarks(neutral_landmarks, cap.landmarks, cap.mesh, q);
-      for (std::size_t k = 0; k < fix.replaced.size(); ++k)
-        repaired[std::string(landmarks::names()[fix.replaced[k]])] = fix.moved_by[k];
-    }
-    Corresponded c = correspond_one(cap.mesh, cap.landmarks, steps, e.mesh.string(), out / (e.name + "." + format));
+  correspond::CorrespondOptions opt;
+  opt.steps = steps;
+  auto results = correspond::correspond_subject(s, opt, trust_landmarks,
+                                                [&](int done, int) { progress.update(done); });
+  for (auto& c : results) {
+    for (const auto& w : c.result.warnings) spdlog::warn("{}", w);
+    const auto t = std::chrono::steady_clock::now();
+    const auto written = io::write_mesh(out / (c.name + "." + format), c.result.mesh);
+    const double write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
     auto j = report_json(c.result);
-    j["scan"] = e.mesh.string();
+    j["scan"] = s.find(c.name)->mesh.string();
+    nlohmann::ordered_json repaired = nlohmann::ordered_json::object();
+    for (std::size_t k = 0; k < c.repair.replaced.size(); ++k)
+      repaired[std::string(landmarks::names()[c.repair.replaced[k]])] = c.repair.moved_by[k];
     j["landmarks_repaired_from_neutral"] = repaired;
-    j["time_ms"]["read"] = read_ms;
-    j["time_ms"]["write"] = c.write_ms;
-    run.report["captures"][e.name] = j;
-    run.written.insert(run.written.end(), c.written.begin(), c.written.end());
+    j["time_ms"]["read"] = c.read_ms;
+    j["time_ms"]["write"] = write_ms;
+    run.report["captures"][c.name] = j;
+    run.written.insert(run.written.end(), written.begin(), written.end());
     run.results.push_back(std::move(c.result));
-    progress.update(++done);
   }
   return run;
 }

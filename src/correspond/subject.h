@@ -1,0 +1,27 @@
+// Correspondence of every capture of a subject, the neutral first.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "correspond/correspond.h"
+#include "correspond/landmark_repair.h"
+#include "io/subject.h"
+
+namespace facerig::correspond {
+
+struct CaptureResult {
+  std::string name;
+  CorrespondResult result;
+  LandmarkRepair repair;  // contour landmarks predicted from the neutral (expressions only)
+  double read_ms = 0;
+};
+
+/// Loads and corresponds every capture (textures of all). Unless `trust_landmarks`, an
+/// expression's contour landmarks clicked on its scan's edge are predicted from the neutral
+/// (repair_edge_landmarks). `progress(done, total)` after each capture.
+std::vector<CaptureResult> correspond_subject(const io::Subject& subject, const CorrespondOptions& options,
+                                              bool trust_landmarks,
+                                              const std::function<void(int, int)>& progress = {});
+
+}  // namespace facerig::correspond
