@@ -64,6 +64,20 @@ int main(int argc, char** argv) {
   co->add_flag("--trust-landmarks", corr.trust_landmarks, "--subject: pin every landmark as given (the seed paper); by default contour points on a scan's edge are predicted from the neutral");
   co->add_flag("--quiet", corr.quiet, "No progress output");
 
+  BuildArgs build;
+  auto* bu = app.add_subcommand("build", "Build a rig from a subject folder: correspondence, rigid alignment to the neutral, displacement shapes, as GLB with morph targets");
+  bu->add_option("subject", build.subject, "Subject folder (subject.json)")->required();
+  bu->add_option("-o,--output", build.out, "Rig to write (.glb)")->required();
+  bu->add_option("--report", build.report, "Write a JSON report (per capture: correspondence, motion removed, sizes)");
+  bu->add_flag("--trust-landmarks", build.trust_landmarks, "Pin every landmark as given (the seed paper)");
+  bu->add_flag("--quiet", build.quiet, "No progress output");
+
+  PoseArgs pose;
+  auto* po = app.add_subcommand("pose", "A face from a rig and shape weights: P0 + sum w_k M^k");
+  po->add_option("rig", pose.rig, "Rig (.glb)")->required();
+  po->add_option("--weights", pose.weights, "joy=0.6,surprise=0.3")->required();
+  po->add_option("-o,--output", pose.out, "Face to write (.obj .ply .glb)")->required();
+
   DemoArgs demo;
   auto* dm = app.add_subcommand("demo", "Run the whole pipeline on built-in sample data");
   dm->add_option("-o,--output", demo.out, "Output folder")->capture_default_str();
@@ -80,6 +94,8 @@ int main(int argc, char** argv) {
     if (*cv) return run_convert(conv);
     if (*in) return run_info(info);
     if (*co) return run_correspond(corr);
+    if (*bu) return run_build(build);
+    if (*po) return run_pose(pose);
     if (*dm) return run_demo(demo);
   } catch (const facerig::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -19,6 +19,8 @@
 #include "landmarks/facerig48.h"
 #include "landmarks/ibug68.h"
 #include "landmarks/pts.h"
+#include "rig/build.h"
+#include "rig/rig.h"
 #include "sample/sample_face.h"
 
 namespace facerig::app {
@@ -265,6 +267,35 @@ int run_correspond(const CorrespondArgs& a) {
   return 0;
 }
 
+int run_build(const BuildArgs& a) {
+  const io::Subject s = io::read_subject(a.subject);
+  Progress progress("build", int(s.captures.size()), a.quiet);
+  rig::BuildOptions opt;
+  opt.trust_landmarks = a.trust_landmarks;
+  const rig::BuildResult b = rig::build_rig(s, opt, [&](int done, int) { progress.update(done); });
+  rig::write_rig(a.out, b.rig);
+  std::vector<fs::path> written{a.out};
+  if (!a.report.empty()) {
+    write_file_atomically(a.report, b.report.dump(1) + "\n");
+    written.push_back(a.report);
+  }
+  print_written(written);
+  return 0;
+}
+
+int run_pose(const PoseArgs& a) {
+  const rig::Weights w = rig::parse_weights(a.weights);
+  rig::Rig r = rig::read_rig(a.rig);
+  Mesh face = r.neutral;
+  try {
+    face.V = rig::pose(r, w);
+  } catch (const Error& e) {
+    throw file_error(a.rig, e.what());
+  }
+  print_written(io::write_mesh(a.out, face));
+  return 0;
+}
+
 int run_demo(const DemoArgs& a) {
   std::printf("facerig demo: everything below runs on facerig's own sample data\n\n");
   std::printf("1. sample subject (synthetic face, neutral + 6 expressions, range-scan-like)\n");
@@ -328,6 +359,26 @@ int run_demo(const DemoArgs& a) {
   const fs::path glb = a.out / "neutral.glb";
   io::write_glb(glb, neutral.mesh, {{"source", "facerig demo"}});
   std::printf("   wrote %s\n\n", glb.string().c_str());
+  std::printf("5. rig: expressions aligned to the neutral (robust Procrustes), displacement shapes as morph targets\n");
+  {
+    Progress progress("   build", int(s.captures.size()), a.quiet);
+    const rig::BuildResult b = rig::build_rig(s, {}, [&](int done, int) { progress.update(done); });
+    const fs::path rig_path = a.out / "rig.glb";
+    rig::write_rig(rig_path, b.rig);
+    write_file_atomically(a.out / "rig.report.json", b.report.dump(1) + "\n");
+    std::printf("   %-9s %12s %14s %14s\n", "shape", "motion (deg)", "mean disp (mm)", "max disp (mm)");
+    for (const auto& [name, j] : b.report["captures"].items()) {
+      if (name == "neutral") continue;
+      std::printf("   %-9s %12.2f %14.2f %14.2f\n", name.c_str(), j["motion_removed"]["rotation_deg"].get<double>(),
+                  j["displacement"]["mean"].get<double>(), j["displacement"]["max"].get<double>());
+    }
+    std::printf("   wrote %s (%.0f ms to build)\n", rig_path.string().c_str(), b.report["ms"].get<double>());
+    Mesh face = b.rig.neutral;
+    face.V = rig::pose(b.rig, {{"joy", 0.6}, {"surprise", 0.3}});
+    const fs::path posed = a.out / "posed-joy0.6-surprise0.3.glb";
+    io::write_glb(posed, face, {{"source", "facerig demo: pose joy=0.6,surprise=0.3"}});
+    std::printf("   wrote %s\n\n", posed.string().c_str());
+  }
   std::printf("done: outputs in %s\n", a.out.string().c_str());
   return 0;
 }

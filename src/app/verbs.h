@@ -47,6 +47,19 @@ struct CorrespondArgs {
 };
 int run_correspond(const CorrespondArgs& args);
 
+struct BuildArgs {
+  std::filesystem::path subject, out, report;
+  bool trust_landmarks = false;
+  bool quiet = false;
+};
+int run_build(const BuildArgs& args);
+
+struct PoseArgs {
+  std::filesystem::path rig, out;
+  std::string weights;
+};
+int run_pose(const PoseArgs& args);
+
 struct DemoArgs {
   std::filesystem::path out = "demo-out";
   unsigned seed = 1;

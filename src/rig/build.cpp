@@ -1,0 +1,68 @@
+#include "rig/build.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "align/rigid.h"
+#include "core/error.h"
+#include "correspond/subject.h"
+#include "landmarks/facerig48.h"
+
+namespace facerig::rig {
+
+Eigen::VectorXd stable_region_weights(const Eigen::MatrixXd& V, double elsewhere) {
+  std::vector<int> stable;
+  for (const char* l : {"nose_bridge", "eye_inner_r", "eye_inner_l", "eye_outer_r", "eye_outer_l", "temple_r",
+                        "temple_l", "nose_tip"})
+    stable.push_back(landmarks::index_of(l));
+  Eigen::VectorXd w = Eigen::VectorXd::Constant(V.rows(), elsewhere);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    Eigen::Index best = 0;
+    (V.topRows(48).rowwise() - V.row(i)).rowwise().squaredNorm().minCoeff(&best);
+    if (std::find(stable.begin(), stable.end(), int(best)) != stable.end()) w[i] = 1;
+  }
+  return w;
+}
+
+BuildResult build_rig(const io::Subject& s, const BuildOptions& o, const std::function<void(int, int)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto captures = correspond::correspond_subject(s, o.correspond, o.trust_landmarks, progress);
+  BuildResult b;
+  const auto& neutral = captures.front();
+  b.rig.neutral = neutral.result.mesh;
+  b.rig.neutral.units = s.units;
+  const Eigen::MatrixXd& P0 = b.rig.neutral.V;
+  const Eigen::VectorXd prior = stable_region_weights(P0);
+  double h = (P0.row(landmarks::index_of("nose_bridge")) - P0.row(landmarks::index_of("chin"))).norm();
+  b.report["subject"] = s.name;
+  b.report["units"] = s.units;
+  nlohmann::json sources = nlohmann::json::object();
+  for (const auto& c : captures) {
+    nlohmann::ordered_json j;
+    const auto& last = c.result.steps.back();
+    j["correspondence"] = {{"missed", last.missed}, {"flipped", last.flipped}, {"fallback", last.fallback},
+                           {"residual_mean", c.result.residual.mean}, {"ms", c.result.total_ms}};
+    sources[c.name] = s.find(c.name)->mesh.string();
+    if (c.name == "neutral") {
+      b.report["captures"][c.name] = j;
+      continue;
+    }
+    // T maps the neutral onto the expression; its inverse brings the expression home.
+    const auto fit = align::robust_procrustes(P0, c.result.mesh.V, prior, 0.002 * h);
+    const align::RigidTransform home = fit.T.inverse();
+    const Eigen::MatrixXd D = home.apply(c.result.mesh.V) - P0;
+    b.rig.shapes.push_back({c.name, D});
+    const Eigen::VectorXd len = D.rowwise().norm();
+    j["motion_removed"] = {{"rotation_deg", fit.T.rotation_degrees()},
+                           {"translation", {fit.T.t[0], fit.T.t[1], fit.T.t[2]}},
+                           {"stable_region_rms", fit.inlier_rms}};
+    j["displacement"] = {{"mean", len.mean()}, {"max", len.maxCoeff()}};
+    b.report["captures"][c.name] = j;
+  }
+  b.rig.metadata = {{"convention", "facerig-48"}, {"template", "facerig48-template v1"},
+                    {"steps", o.correspond.steps}, {"subject", s.name}, {"units", s.units}, {"sources", sources}};
+  b.report["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return b;
+}
+
+}  // namespace facerig::rig

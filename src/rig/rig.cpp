@@ -1,0 +1,73 @@
+#include "rig/rig.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/text.h"
+#include "io/gltf.h"
+
+namespace facerig::rig {
+
+const MorphTarget* Rig::find(const std::string& name) const {
+  for (const auto& s : shapes)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+Weights parse_weights(const std::string& text) {
+  Weights w;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    std::size_t end = text.find(',', at);
+    if (end == std::string::npos) end = text.size();
+    std::string item = text.substr(at, end - at);
+    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.front()))) item.erase(0, 1);
+    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.back()))) item.pop_back();
+    if (!item.empty()) {
+      const std::size_t eq = item.find('=');
+      double v = 0;
+      if (eq == std::string::npos || eq == 0 || !parse_number(std::string_view(item).substr(eq + 1), v) ||
+          !std::isfinite(v))
+        throw Error("--weights: '" + item + "' is not shape=weight (e.g. joy=0.6)");
+      w.emplace_back(item.substr(0, eq), v);
+    }
+    at = end + 1;
+  }
+  return w;
+}
+
+Eigen::MatrixXd pose(const Rig& rig, const Weights& weights) {
+  Eigen::MatrixXd V = rig.neutral.V;
+  for (const auto& [name, w] : weights) {
+    if (name == "neutral") continue;
+    const MorphTarget* s = rig.find(name);
+    if (!s) {
+      std::string have;
+      for (const auto& t : rig.shapes) have += (have.empty() ? "" : ", ") + t.name;
+      throw Error("the rig has no shape '" + name + "' (it has: " + (have.empty() ? "none" : have) + ")");
+    }
+    if (!std::isfinite(w)) throw Error("weight of '" + name + "' is not finite");
+    V += w * s->D;
+  }
+  return V;
+}
+
+void write_rig(const std::filesystem::path& path, const Rig& rig) {
+  Mesh m = rig.neutral;
+  m.targets = rig.shapes;
+  nlohmann::json extras;
+  extras["rig"] = rig.metadata;
+  io::write_glb(path, m, extras);
+}
+
+Rig read_rig(const std::filesystem::path& path) {
+  Rig r;
+  r.neutral = io::read_gltf(path);
+  r.shapes = std::move(r.neutral.targets);
+  r.neutral.targets.clear();
+  const auto extras = io::read_gltf_facerig_extras(path);
+  if (extras.contains("rig")) r.metadata = extras["rig"];
+  return r;
+}
+
+}  // namespace facerig::rig

@@ -1,0 +1,103 @@
+// The rig: shapes from the sample subject, linear posing, GLB round trip, clear errors.
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "io/mesh_io.h"
+#include "landmarks/facerig48.h"
+#include "rig/build.h"
+#include "rig/rig.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace facerig;
+using facerig::test::error_of;
+
+namespace {
+const rig::BuildResult& sample_rig() {
+  static const rig::BuildResult b = rig::build_rig(io::read_subject(test::sample_subject()));
+  return b;
+}
+}  // namespace
+
+TEST(Rig, BuildsOneShapePerExpressionInTemplateTopology) {
+  const auto& r = sample_rig().rig;
+  EXPECT_EQ(r.neutral.V.rows(), 9648);
+  EXPECT_EQ(r.neutral.F.rows(), 18944);
+  ASSERT_EQ(r.shapes.size(), 6u);
+  for (const char* n : {"joy", "sadness", "fear", "anger", "surprise", "disgust"}) {
+    const MorphTarget* s = r.find(n);
+    ASSERT_NE(s, nullptr) << n;
+    EXPECT_EQ(s->D.rows(), 9648);
+    EXPECT_GT(s->D.rowwise().norm().maxCoeff(), 3.0) << n;  // mm: every expression moves something
+  }
+  // Surprise drops the jaw: the chin moves down (the sample's y is up).
+  EXPECT_LT(r.find("surprise")->D(landmarks::index_of("chin"), 1), -5.0);
+  // The stable region barely moves once the head motion is removed.
+  const Eigen::VectorXd w = rig::stable_region_weights(r.neutral.V);
+  double stable = 0;
+  int n = 0;
+  for (Eigen::Index i = 0; i < w.size(); ++i)
+    if (w[i] == 1) stable += r.find("joy")->D.row(i).norm(), ++n;
+  EXPECT_LT(stable / n, 1.0);
+}
+
+TEST(Rig, PosingIsLinearAndZeroWeightsGiveTheNeutral) {
+  const auto& r = sample_rig().rig;
+  EXPECT_TRUE(rig::pose(r, {}) == r.neutral.V);
+  EXPECT_TRUE(rig::pose(r, {{"joy", 0.0}, {"fear", 0.0}}) == r.neutral.V);
+  const Eigen::MatrixXd a = rig::pose(r, {{"joy", 1.0}}), b = rig::pose(r, {{"surprise", 1.0}});
+  const Eigen::MatrixXd ab = rig::pose(r, {{"joy", 0.6}, {"surprise", 0.3}});
+  EXPECT_LT((ab - (r.neutral.V + 0.6 * (a - r.neutral.V) + 0.3 * (b - r.neutral.V))).cwiseAbs().maxCoeff(), 1e-9);
+  const Eigen::MatrixXd half = rig::pose(r, {{"joy", 0.5}});
+  EXPECT_LT((half - 0.5 * (a + r.neutral.V)).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(Rig, GlbRoundTripKeepsShapesNamesUnitsAndTexture) {
+  const auto& r = sample_rig().rig;
+  const fs::path p = test::scratch("rig_round_trip") / "sample.glb";
+  rig::write_rig(p, r);
+  const rig::Rig back = rig::read_rig(p);
+  EXPECT_EQ(back.neutral.units, "mm");
+  ASSERT_EQ(back.shapes.size(), r.shapes.size());
+  EXPECT_LT((back.neutral.V - r.neutral.V).cwiseAbs().maxCoeff(), 1e-4);  // float32 metres
+  EXPECT_TRUE(back.neutral.F == r.neutral.F);
+  for (std::size_t k = 0; k < r.shapes.size(); ++k) {
+    EXPECT_EQ(back.shapes[k].name, r.shapes[k].name);
+    EXPECT_LT((back.shapes[k].D - r.shapes[k].D).cwiseAbs().maxCoeff(), 1e-4);
+  }
+  EXPECT_FALSE(back.neutral.texture.empty());
+  EXPECT_EQ(back.metadata.value("convention", ""), "facerig-48");
+}
+
+TEST(Rig, BadWeightsAndUnknownShapesAreClearErrors) {
+  const auto& r = sample_rig().rig;
+  EXPECT_NE(error_of([&] { rig::pose(r, {{"smile", 1.0}}); }).find("no shape 'smile'"), std::string::npos);
+  EXPECT_NE(error_of([&] { rig::pose(r, {{"smile", 1.0}}); }).find("joy"), std::string::npos);
+  EXPECT_NE(error_of([] { rig::parse_weights("joy=0.5,fear"); }).find("'fear'"), std::string::npos);
+  EXPECT_NE(error_of([] { rig::parse_weights("joy=abc"); }).find("'joy=abc'"), std::string::npos);
+  const auto w = rig::parse_weights(" joy=0.6, surprise=-0.25 ");
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_EQ(w[1].first, "surprise");
+  EXPECT_DOUBLE_EQ(w[1].second, -0.25);
+}
+
+TEST(RigCli, BuildAndPoseWriteFilesAndRefuseUnknownShapes) {
+  const fs::path dir = test::scratch("rig_cli");
+  auto r = test::run_cli("build --quiet '" + test::sample_subject().string() + "' -o '" + (dir / "rig.glb").string() +
+                         "' --report '" + (dir / "report.json").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run_cli("pose '" + (dir / "rig.glb").string() + "' --weights joy=1 -o '" + (dir / "joy.ply").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(io::read_mesh(dir / "joy.ply").V.rows(), 9648);
+  r = test::run_cli("pose '" + (dir / "rig.glb").string() + "' --weights smile=1 -o '" + (dir / "x.ply").string() + "'");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("rig.glb"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("smile"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "x.ply"));
+  if (std::system("node --version >/dev/null 2>&1") == 0 &&
+      fs::exists(fs::path(FACERIG_SOURCE_DIR) / "tools/js/node_modules/gltf-validator")) {
+    const auto v = test::run_cli_command("node '" + (fs::path(FACERIG_SOURCE_DIR) / "tools/js/validate-gltf.js").string() +
+                                         "' '" + (dir / "rig.glb").string() + "'");
+    EXPECT_EQ(v.exit_code, 0) << v.output;
+  }
+}
