@@ -78,6 +78,14 @@ int main(int argc, char** argv) {
   po->add_option("--weights", pose.weights, "joy=0.6,surprise=0.3")->required();
   po->add_option("-o,--output", pose.out, "Face to write (.obj .ply .glb)")->required();
 
+  AnimateArgs anim;
+  auto* an = app.add_subcommand("animate", "A glTF animation of a rig's shape weights from keys");
+  an->add_option("rig", anim.rig, "Rig (.glb)")->required();
+  an->add_option("--keys", anim.keys, "\"0:neutral; 1:joy=1; 2:joy=1,surprise=0.3; 3:neutral\" (TIME in seconds)")->required();
+  an->add_option("--fps", anim.fps, "Frames per second of the sampled weights")->capture_default_str();
+  an->add_option("--curve", anim.curve, "linear (as in the paper) or smooth (eased)")->capture_default_str();
+  an->add_option("-o,--output", anim.out, "Animated GLB to write")->required();
+
   DemoArgs demo;
   auto* dm = app.add_subcommand("demo", "Run the whole pipeline on built-in sample data");
   dm->add_option("-o,--output", demo.out, "Output folder")->capture_default_str();
@@ -96,6 +104,7 @@ int main(int argc, char** argv) {
     if (*co) return run_correspond(corr);
     if (*bu) return run_build(build);
     if (*po) return run_pose(pose);
+    if (*an) return run_animate(anim);
     if (*dm) return run_demo(demo);
   } catch (const facerig::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -19,6 +19,7 @@
 #include "landmarks/facerig48.h"
 #include "landmarks/ibug68.h"
 #include "landmarks/pts.h"
+#include "rig/animate.h"
 #include "rig/build.h"
 #include "rig/rig.h"
 #include "sample/sample_face.h"
@@ -293,6 +294,27 @@ int run_pose(const PoseArgs& a) {
     throw file_error(a.rig, e.what());
   }
   print_written(io::write_mesh(a.out, face));
+  return 0;
+}
+
+int run_animate(const AnimateArgs& a) {
+  if (a.curve != "linear" && a.curve != "smooth") throw Error("--curve must be linear or smooth");
+  const auto keys = rig::parse_keys(a.keys);
+  const rig::Rig r = rig::read_rig(a.rig);
+  io::MorphAnimation anim;
+  try {
+    anim = rig::animate(r, keys, a.fps, a.curve == "smooth" ? rig::Curve::smooth : rig::Curve::linear);
+  } catch (const Error& e) {
+    throw file_error(a.rig, e.what());
+  }
+  anim.name = "keys: " + a.keys;
+  Mesh m = r.neutral;
+  m.targets = r.shapes;
+  nlohmann::json extras;
+  extras["rig"] = r.metadata;
+  extras["animation"] = {{"keys", a.keys}, {"fps", a.fps}, {"curve", a.curve}, {"frames", anim.times.size()}};
+  io::write_glb(a.out, m, extras, &anim);
+  print_written({a.out});
   return 0;
 }
 

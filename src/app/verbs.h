@@ -60,6 +60,14 @@ struct PoseArgs {
 };
 int run_pose(const PoseArgs& args);
 
+struct AnimateArgs {
+  std::filesystem::path rig, out;
+  std::string keys;
+  double fps = 30;
+  std::string curve = "linear";
+};
+int run_animate(const AnimateArgs& args);
+
 struct DemoArgs {
   std::filesystem::path out = "demo-out";
   unsigned seed = 1;

@@ -583,7 +583,7 @@ struct GlbBuilder {
 
 }  // namespace
 
-std::string encode_glb(const Mesh& mesh, const nlohmann::json& facerig_extras) {
+std::string encode_glb(const Mesh& mesh, const nlohmann::json& facerig_extras, const MorphAnimation* animation) {
   validate_mesh(mesh, "mesh to write");
   const std::string units = mesh.units.empty() ? "m" : mesh.units;
   const double to_m = metres_per_unit(units);
@@ -726,6 +726,35 @@ std::string encode_glb(const Mesh& mesh, const nlohmann::json& facerig_extras) {
   scene.nodes.push_back(0);
   model.scenes.push_back(scene);
   model.defaultScene = 0;
+  if (animation) {
+    const std::size_t frames = animation->times.size(), k = mesh.targets.size();
+    if (frames == 0 || std::size_t(animation->weights.rows()) != frames || std::size_t(animation->weights.cols()) != k)
+      throw Error("animation: " + std::to_string(animation->weights.rows()) + " by " +
+                  std::to_string(animation->weights.cols()) + " weights for " + std::to_string(frames) + " times and " +
+                  std::to_string(k) + " morph targets");
+    for (std::size_t i = 1; i < frames; ++i)
+      if (!(animation->times[i] > animation->times[i - 1])) throw Error("animation: times must increase");
+    std::vector<float> times(frames), weights(frames * k);
+    for (std::size_t i = 0; i < frames; ++i) {
+      times[i] = static_cast<float>(animation->times[i]);
+      for (std::size_t j = 0; j < k; ++j)
+        weights[i * k + j] = static_cast<float>(animation->weights(Eigen::Index(i), Eigen::Index(j)));
+    }
+    tinygltf::AnimationSampler sampler;
+    sampler.input = b.add_floats(times, 1, TINYGLTF_TYPE_SCALAR, true, 0);  // input needs min/max
+    sampler.output = b.add_floats(weights, 1, TINYGLTF_TYPE_SCALAR, false, 0);
+    sampler.interpolation = "LINEAR";
+    tinygltf::AnimationChannel channel;
+    channel.sampler = 0;
+    channel.target_node = 0;
+    channel.target_path = "weights";
+    tinygltf::Animation anim;
+    anim.name = animation->name;
+    anim.samplers.push_back(sampler);
+    anim.channels.push_back(channel);
+    model.animations.push_back(anim);
+    while (b.data().size() % 4) b.data().push_back(0);
+  }
   while (b.data().size() % 4) b.data().push_back(0);
   model.buffers[0].name = "";
 
@@ -735,10 +764,11 @@ std::string encode_glb(const Mesh& mesh, const nlohmann::json& facerig_extras) {
   return out.str();
 }
 
-void write_glb(const fs::path& path, const Mesh& mesh, const nlohmann::json& facerig_extras) {
+void write_glb(const fs::path& path, const Mesh& mesh, const nlohmann::json& facerig_extras,
+               const MorphAnimation* animation) {
   std::string bytes;
   try {
-    bytes = encode_glb(mesh, facerig_extras);
+    bytes = encode_glb(mesh, facerig_extras, animation);
   } catch (const Error& e) {
     throw file_error(path, e.what());
   }

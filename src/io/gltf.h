@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/mesh.h"
 #include "io/mesh_io.h"
@@ -23,13 +24,21 @@ Mesh parse_glb(std::string_view bytes, const std::string& source, const ReadOpti
 /// The asset.extras.facerig object of a glTF file ({} when absent).
 nlohmann::json read_gltf_facerig_extras(const std::filesystem::path& path);
 
+/// Morph-target weights over time: a glTF animation of the mesh node's "weights".
+struct MorphAnimation {
+  std::string name = "animation";
+  std::vector<double> times;  // seconds, increasing
+  Eigen::MatrixXd weights;    // #times by #targets
+};
+
 /// Encodes a mesh as GLB bytes: positions in metres (mesh.units, "m" when empty), normals,
 /// per-vertex UVs (seams split, with a _VERTEX_ID attribute so they merge back on read),
 /// colours, the texture embedded as PNG, one morph target per entry of mesh.targets.
-std::string encode_glb(const Mesh& mesh, const nlohmann::json& facerig_extras = {});
+std::string encode_glb(const Mesh& mesh, const nlohmann::json& facerig_extras = {},
+                       const MorphAnimation* animation = nullptr);
 
 /// encode_glb, written atomically.
 void write_glb(const std::filesystem::path& path, const Mesh& mesh,
-               const nlohmann::json& facerig_extras = {});
+               const nlohmann::json& facerig_extras = {}, const MorphAnimation* animation = nullptr);
 
 }  // namespace facerig::io

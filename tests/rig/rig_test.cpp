@@ -1,9 +1,13 @@
 // The rig: shapes from the sample subject, linear posing, GLB round trip, clear errors.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "core/error.h"
 #include "io/mesh_io.h"
 #include "landmarks/facerig48.h"
+#include "io/gltf.h"
+#include "rig/animate.h"
 #include "rig/build.h"
 #include "rig/rig.h"
 #include "test_support.h"
@@ -100,4 +104,41 @@ TEST(RigCli, BuildAndPoseWriteFilesAndRefuseUnknownShapes) {
                                          "' '" + (dir / "rig.glb").string() + "'");
     EXPECT_EQ(v.exit_code, 0) << v.output;
   }
+}
+
+TEST(Rig, AnimationSamplesKeysLinearlyOrEasedAndWritesAValidGlb) {
+  const auto& r = sample_rig().rig;
+  const auto keys = rig::parse_keys("0:neutral; 1:joy=1; 2:joy=1,surprise=0.3; 3:neutral");
+  ASSERT_EQ(keys.size(), 4u);
+  const auto lin = rig::animate(r, keys, 30, rig::Curve::linear);
+  const auto smooth = rig::animate(r, keys, 30, rig::Curve::smooth);
+  ASSERT_EQ(lin.times.size(), 91u);  // 3 s at 30 fps, both ends
+  Eigen::Index joy = 0, surprise = 0;
+  for (Eigen::Index j = 0; j < Eigen::Index(r.shapes.size()); ++j) {
+    if (r.shapes[std::size_t(j)].name == "joy") joy = j;
+    if (r.shapes[std::size_t(j)].name == "surprise") surprise = j;
+  }
+  EXPECT_DOUBLE_EQ(lin.weights(30, joy), 1.0);       // t = 1 s: the key itself
+  EXPECT_NEAR(lin.weights(60, surprise), 0.3, 1e-12);  // t = 2 s
+  EXPECT_NEAR(lin.weights(15, joy), 0.5, 1e-12);     // halfway, linear
+  EXPECT_NEAR(smooth.weights(15, joy), 0.5, 1e-12);  // smoothstep(1/2) = 1/2
+  EXPECT_NEAR(lin.weights(9, joy), 0.3, 1e-12);      // t = 0.3
+  EXPECT_NEAR(smooth.weights(9, joy), 0.09 * (3 - 0.6), 1e-12);
+  EXPECT_DOUBLE_EQ(lin.weights(90, joy), 0.0);
+  EXPECT_NE(error_of([] { rig::parse_keys("1:joy=1; 0.5:neutral"); }).find("does not come after"), std::string::npos);
+  EXPECT_NE(error_of([] { rig::parse_keys("x:joy=1"); }).find("'x:joy=1'"), std::string::npos);
+  EXPECT_NE(error_of([&] { rig::animate(r, rig::parse_keys("0:smile=1"), 30, rig::Curve::linear); }).find("smile"),
+            std::string::npos);
+  // Written as a glTF animation of the node's weights.
+  Mesh m = r.neutral;
+  m.targets = r.shapes;
+  const std::string glb = io::encode_glb(m, {}, &lin);
+  std::uint32_t json_len = 0;
+  std::memcpy(&json_len, glb.data() + 12, 4);
+  const auto j = nlohmann::json::parse(glb.substr(20, json_len));
+  ASSERT_EQ(j["animations"].size(), 1u);
+  EXPECT_EQ(j["animations"][0]["channels"][0]["target"]["path"], "weights");
+  const int input = j["animations"][0]["samplers"][0]["input"], output = j["animations"][0]["samplers"][0]["output"];
+  EXPECT_EQ(j["accessors"][input]["count"], 91);
+  EXPECT_EQ(j["accessors"][output]["count"], 91 * 6);
 }
