@@ -14,6 +14,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # fuzzing (libFuzzer and the sanitizers)
   clang libclang-rt-14-dev
+  # a real glTF consumer for the rig tests (headless Blender 3.4)
+  blender
 )
 # Node.js runs the Khronos glTF validator in the tests; many images ship it already.
 command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || PACKAGES+=(nodejs npm)
