@@ -1,8 +1,10 @@
 // Fast, exact number text: shortest round-trip formatting and strict parsing.
 #pragma once
+#include <cctype>
 #include <charconv>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace facerig {
 
@@ -25,6 +27,25 @@ bool parse_number(std::string_view text, T& value) {
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
   auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   return ec == std::errc() && ptr == text.data() + text.size();
+}
+
+/// `text` without leading and trailing white space.
+inline std::string_view trim(std::string_view text) {
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) text.remove_prefix(1);
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.remove_suffix(1);
+  return text;
+}
+
+/// The items of `text` between `separator`s, trimmed; empty items are dropped.
+inline std::vector<std::string_view> split_trimmed(std::string_view text, char separator) {
+  std::vector<std::string_view> items;
+  for (std::size_t at = 0; at <= text.size();) {
+    std::size_t end = text.find(separator, at);
+    if (end == std::string_view::npos) end = text.size();
+    if (const auto item = trim(text.substr(at, end - at)); !item.empty()) items.push_back(item);
+    at = end + 1;
+  }
+  return items;
 }
 
 }  // namespace facerig

@@ -9,26 +9,17 @@ namespace facerig::rig {
 
 std::vector<Key> parse_keys(const std::string& text) {
   std::vector<Key> keys;
-  std::size_t at = 0;
-  while (at <= text.size()) {
-    std::size_t end = text.find(';', at);
-    if (end == std::string::npos) end = text.size();
-    std::string item = text.substr(at, end - at);
-    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.front()))) item.erase(0, 1);
-    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.back()))) item.pop_back();
-    at = end + 1;
-    if (item.empty()) continue;
+  for (const std::string_view item : split_trimmed(text, ';')) {
     const std::size_t colon = item.find(':');
     Key k;
-    std::string time = item.substr(0, colon == std::string::npos ? 0 : colon);
-    while (!time.empty() && std::isspace(static_cast<unsigned char>(time.back()))) time.pop_back();
-    if (colon == std::string::npos || !parse_number(time, k.time) || !std::isfinite(k.time))
-      throw Error("--keys: '" + item + "' is not TIME:weights (e.g. 1.5:joy=1,surprise=0.2)");
-    std::string w = item.substr(colon + 1);
-    while (!w.empty() && std::isspace(static_cast<unsigned char>(w.front()))) w.erase(0, 1);
-    if (w != "neutral") k.weights = parse_weights(w);
+    const std::string_view time = trim(item.substr(0, colon == std::string_view::npos ? 0 : colon));
+    if (colon == std::string_view::npos || !parse_number(time, k.time) || !std::isfinite(k.time))
+      throw Error("--keys: '" + std::string(item) + "' is not TIME:weights (e.g. 1.5:joy=1,surprise=0.2)");
+    const std::string_view w = trim(item.substr(colon + 1));
+    if (w != "neutral") k.weights = parse_weights(std::string(w));
     if (!keys.empty() && !(k.time > keys.back().time))
-      throw Error("--keys: key at " + time + " s does not come after " + std::to_string(keys.back().time) + " s");
+      throw Error("--keys: key at " + std::string(time) + " s does not come after " +
+                  std::to_string(keys.back().time) + " s");
     keys.push_back(std::move(k));
   }
   if (keys.empty()) throw Error("--keys: no keys");

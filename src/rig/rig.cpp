@@ -16,22 +16,12 @@ const MorphTarget* Rig::find(const std::string& name) const {
 
 Weights parse_weights(const std::string& text) {
   Weights w;
-  std::size_t at = 0;
-  while (at <= text.size()) {
-    std::size_t end = text.find(',', at);
-    if (end == std::string::npos) end = text.size();
-    std::string item = text.substr(at, end - at);
-    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.front()))) item.erase(0, 1);
-    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.back()))) item.pop_back();
-    if (!item.empty()) {
-      const std::size_t eq = item.find('=');
-      double v = 0;
-      if (eq == std::string::npos || eq == 0 || !parse_number(std::string_view(item).substr(eq + 1), v) ||
-          !std::isfinite(v))
-        throw Error("--weights: '" + item + "' is not shape=weight (e.g. joy=0.6)");
-      w.emplace_back(item.substr(0, eq), v);
-    }
-    at = end + 1;
+  for (const std::string_view item : split_trimmed(text, ',')) {
+    const std::size_t eq = item.find('=');
+    double v = 0;
+    if (eq == std::string_view::npos || eq == 0 || !parse_number(item.substr(eq + 1), v) || !std::isfinite(v))
+      throw Error("--weights: '" + std::string(item) + "' is not shape=weight (e.g. joy=0.6)");
+    w.emplace_back(std::string(item.substr(0, eq)), v);
   }
   return w;
 }
