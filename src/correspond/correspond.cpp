@@ -247,13 +247,7 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
         for (int k = 0; k < 3; ++k) TC.row(i) += a.bary[k] * scan.TC.row(scan.FTC(a.face, k));
     }
   });
-  std::vector<double> sorted = dist;
-  std::sort(sorted.begin(), sorted.end());
-  double sum = 0;
-  for (double d : sorted) sum += d;
-  r.residual.mean = sorted.empty() ? 0 : sum / double(sorted.size());
-  r.residual.p95 = sorted.empty() ? 0 : sorted[std::min(sorted.size() - 1, std::size_t(0.95 * double(sorted.size())))];
-  r.residual.max = sorted.empty() ? 0 : sorted.back();
+  r.residual = summarize(std::move(dist));
   r.residual_ms = ms_since(t);
   for (int i = 0; i < 48; ++i) r.landmark_residual_max = std::max(r.landmark_residual_max, (V.row(i) - lm.P.row(i)).norm());
 

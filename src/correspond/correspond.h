@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/stats.h"
 #include "landmarks/facerig48.h"
 
 namespace facerig::geometry {
@@ -36,9 +37,8 @@ struct StepReport {
   double subdivide_ms = 0, project_ms = 0;
 };
 
-struct Residual {
-  double mean = 0, p95 = 0, max = 0;  // distance of the result's vertices to the scan surface
-};
+/// Distance of the result's vertices to the scan surface.
+using Residual = Summary;
 
 struct CorrespondResult {
   Mesh mesh;                      // V #V by 3 on the scan, F template topology, TC per vertex

@@ -24,13 +24,7 @@ DriftStats correspondence_drift(const Eigen::MatrixXd& RN, const Eigen::MatrixXd
   }
   DriftStats s;
   s.vertices = int(d.size());
-  if (d.empty()) return s;
-  std::sort(d.begin(), d.end());
-  double sum = 0;
-  for (double x : d) sum += x;
-  s.mean = sum / double(d.size());
-  s.p95 = d[std::min(d.size() - 1, std::size_t(0.95 * double(d.size())))];
-  s.max = d.back();
+  static_cast<Summary&>(s) = summarize(std::move(d));
   return s;
 }
 

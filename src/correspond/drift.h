@@ -4,11 +4,11 @@
 #include <Eigen/Core>
 
 #include "core/mesh.h"
+#include "core/stats.h"
 
 namespace facerig::correspond {
 
-struct DriftStats {
-  double mean = 0, p95 = 0, max = 0;
+struct DriftStats : Summary {
   int vertices = 0;  // vertices scored (those within `max_gt_distance` of the neutral truth)
 };
 
