@@ -11,6 +11,7 @@
 #include "correspond/correspond.h"
 #include <nlohmann/json.hpp>
 #include "io/subject.h"
+#include "rig/build.h"
 #include "test_support.h"
 
 using namespace facerig;
@@ -92,17 +93,8 @@ TEST(Align, RobustProcrustesOnCorrespondedScansRecoversTheSampleHeadMotion) {
   for (const char* name : {"joy", "anger", "disgust"}) {
     const io::Capture e = io::load_capture(s, *s.find(name));
     const auto re = correspond::correspond(e.mesh, e.landmarks, {}, name);
-    // Prior: the parts expressions move least (nose bridge, eye corners, temples, upper nose).
-    Eigen::VectorXd prior = Eigen::VectorXd::Constant(rn.mesh.V.rows(), 0.02);
-    std::vector<int> stable;
-    for (const char* l : {"nose_bridge", "eye_inner_r", "eye_inner_l", "eye_outer_r", "eye_outer_l", "temple_r",
-                          "temple_l", "nose_tip"})
-      stable.push_back(landmarks::index_of(l));
-    for (Eigen::Index i = 0; i < rn.mesh.V.rows(); ++i) {
-      Eigen::Index best = 0;
-      (rn.mesh.V.topRows(48).rowwise() - rn.mesh.V.row(i)).rowwise().squaredNorm().minCoeff(&best);
-      if (std::find(stable.begin(), stable.end(), int(best)) != stable.end()) prior[i] = 1;
-    }
+    // Prior: the parts expressions move least (the rig's own stable region).
+    const Eigen::VectorXd prior = rig::stable_region_weights(rn.mesh.V);
     const auto fit = align::robust_procrustes(rn.mesh.V, re.mesh.V, prior, 0.2);
     const auto& m = truth["captures"][name]["rigid_motion"];
     align::RigidTransform gt;

@@ -35,8 +35,8 @@ TEST(Template, IsAnAnnulusOf48Vertices74Triangles122Edges) {
   int boundary = 0;
   for (Eigen::Index e = 0; e < s.edges.rows(); ++e) boundary += s.edges(e, 3) < 0;
   EXPECT_EQ(boundary, 22);
-  // Euler characteristic of an annulus: V - E + F = 0.
-  EXPECT_EQ(48 - 122 + 74, 0);
+  // Euler characteristic of an annulus: V - E + F = 0, from the template's own counts.
+  EXPECT_EQ(s.old_vertex_count - s.edges.rows() + t.F.rows(), 0);
 }
 
 TEST(Template, BrokenTemplatesAreRefused) {
