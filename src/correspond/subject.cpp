@@ -17,7 +17,7 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
     const auto t = Clock::now();
     io::Capture cap = io::load_capture(s, e, /*all_textures=*/true);
     c.read_ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-    const geometry::MeshQuery q(cap.mesh.V, cap.mesh.F);
+    const geometry::MeshQuery& q = *cap.surface;  // built by load_capture
     if (e.name == "neutral")
       neutral_landmarks = cap.landmarks;
     else if (!trust_landmarks)

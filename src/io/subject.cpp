@@ -127,7 +127,6 @@ Capture load_capture(const Subject& s, const CaptureEntry& e, bool all_textures)
     const double f = metres_per_unit(c.mesh.units) / metres_per_unit(s.units);
     c.mesh.V *= f;
     for (auto& t : c.mesh.targets) t.D *= f;
-    c.mesh.units = s.units;
   }
   c.mesh.units = s.units;
   if (e.landmarks) {
@@ -136,8 +135,8 @@ Capture load_capture(const Subject& s, const CaptureEntry& e, bool all_textures)
     c.landmarks = landmarks::landmarks_from_vertices(e.landmark_vertices, c.mesh.V,
                                                      e.mesh.string() + " (" + where + ")");
   }
-  const geometry::MeshQuery surface(c.mesh.V, c.mesh.F);
-  landmarks::check_on_surface(c.landmarks, surface,
+  c.surface = std::make_shared<const geometry::MeshQuery>(c.mesh.V, c.mesh.F);
+  landmarks::check_on_surface(c.landmarks, *c.surface,
                               (e.landmarks ? e.landmarks->string() : e.mesh.string()) + " (" + where + ")");
   return c;
 }

@@ -1,6 +1,7 @@
 // A subject directory: one person's captures (shared/design/subject-format.md).
 #pragma once
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -8,6 +9,10 @@
 
 #include "core/mesh.h"
 #include "landmarks/facerig48.h"
+
+namespace facerig::geometry {
+class MeshQuery;
+}
 
 namespace facerig::io {
 
@@ -43,6 +48,9 @@ struct Capture {
   std::string name;
   Mesh mesh;
   landmarks::Landmarks landmarks;
+  // The mesh's ray-cast / closest-point structure, built for the landmark check; callers
+  // that query the mesh again (correspondence) reuse it instead of building another.
+  std::shared_ptr<const geometry::MeshQuery> surface;
 };
 
 /// Reads the mesh and landmarks of one entry. Errors name the file and the entry.
