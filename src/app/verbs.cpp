@@ -196,7 +196,7 @@ Corresponded correspond_one(const Mesh& scan, const landmarks::Landmarks& lm, co
 struct SubjectRun {
   nlohmann::ordered_json report;
   std::vector<fs::path> written;
-  std::vector<correspond::CorrespondResult> results;  // in capture order
+  std::vector<correspond::CaptureResult> results;  // in capture order
 };
 
 // Every capture of a subject corresponded and written to OUT/<capture>.<format>, with the report.
@@ -226,7 +226,7 @@ SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, co
     j["time_ms"]["write"] = write_ms;
     run.report["captures"][c.name] = j;
     run.written.insert(run.written.end(), written.begin(), written.end());
-    run.results.push_back(std::move(c.result));
+    run.results.push_back(std::move(c));
   }
   return run;
 }
@@ -349,10 +349,11 @@ int run_demo(const DemoArgs& a) {
   const fs::path corr_dir = a.out / "correspond";
   std::printf("   %-9s %8s %9s %8s %7s %8s %10s %8s\n", "capture", "vertices", "triangles", "missed", "flipped",
               "fallback", "resid mm", "ms");
+  // Kept in memory: the drift below and the rig in step 5 use these results.
+  const SubjectRun run = correspond_subject(s, "llLL", corr_dir, "ply", false, a.quiet);
   {
-    SubjectRun run = correspond_subject(s, "llLL", corr_dir, "ply", false, a.quiet);
     for (std::size_t i = 0; i < s.captures.size(); ++i) {
-      const auto& r = run.results[i];
+      const auto& r = run.results[i].result;
       const auto& last = r.steps.back();
       std::printf("   %-9s %8lld %9lld %8d %7d %8d %10.4f %8.1f\n", s.captures[i].name.c_str(),
                   (long long)r.mesh.V.rows(), (long long)r.mesh.F.rows(), last.missed, last.flipped, last.fallback,
@@ -367,12 +368,10 @@ int run_demo(const DemoArgs& a) {
   std::printf("   drift against the sample's ground truth (gt/): where vertex i lands vs where that skin point went\n");
   {
     const Mesh gt_neutral = io::read_mesh(subject_dir / "gt" / "neutral.gt.obj", {.load_texture = false});
-    const Mesh res_neutral = io::read_mesh(corr_dir / "neutral.ply", {.load_texture = false});
-    for (const auto& e : s.captures) {
-      const Mesh gt = io::read_mesh(subject_dir / "gt" / (e.name + ".gt.obj"), {.load_texture = false});
-      const Mesh res = io::read_mesh(corr_dir / (e.name + ".ply"), {.load_texture = false});
-      const auto d = correspond::correspondence_drift(res_neutral.V, res.V, gt_neutral, gt);
-      std::printf("   %-9s mean %.2f mm  p95 %.2f mm\n", e.name.c_str(), d.mean, d.p95);
+    for (const auto& c : run.results) {
+      const Mesh gt = io::read_mesh(subject_dir / "gt" / (c.name + ".gt.obj"), {.load_texture = false});
+      const auto d = correspond::correspondence_drift(run.results.front().result.mesh.V, c.result.mesh.V, gt_neutral, gt);
+      std::printf("   %-9s mean %.2f mm  p95 %.2f mm\n", c.name.c_str(), d.mean, d.p95);
     }
     std::printf("\n");
   }
@@ -383,8 +382,7 @@ int run_demo(const DemoArgs& a) {
   std::printf("   wrote %s\n\n", glb.string().c_str());
   std::printf("5. rig: expressions aligned to the neutral (robust Procrustes), displacement shapes as morph targets\n");
   {
-    Progress progress("   build", int(s.captures.size()), a.quiet);
-    const rig::BuildResult b = rig::build_rig(s, {}, [&](int done, int) { progress.update(done); });
+    const rig::BuildResult b = rig::rig_from_correspondence(s, run.results);  // step 3's correspondence
     const fs::path rig_path = a.out / "rig.glb";
     rig::write_rig(rig_path, b.rig);
     write_file_atomically(a.out / "rig.report.json", b.report.dump(1) + "\n");
@@ -394,7 +392,7 @@ int run_demo(const DemoArgs& a) {
       std::printf("   %-9s %12.2f %14.2f %14.2f\n", name.c_str(), j["motion_removed"]["rotation_deg"].get<double>(),
                   j["displacement"]["mean"].get<double>(), j["displacement"]["max"].get<double>());
     }
-    std::printf("   wrote %s (%.0f ms to build)\n", rig_path.string().c_str(), b.report["ms"].get<double>());
+    std::printf("   wrote %s (%.0f ms from the correspondence)\n", rig_path.string().c_str(), b.report["ms"].get<double>());
     Mesh face = b.rig.neutral;
     face.V = rig::pose(b.rig, {{"joy", 0.6}, {"surprise", 0.3}});
     const fs::path posed = a.out / "posed-joy0.6-surprise0.3.glb";

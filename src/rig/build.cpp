@@ -5,7 +5,6 @@
 
 #include "align/rigid.h"
 #include "core/error.h"
-#include "correspond/subject.h"
 #include "landmarks/facerig48.h"
 
 namespace facerig::rig {
@@ -26,7 +25,17 @@ Eigen::VectorXd stable_region_weights(const Eigen::MatrixXd& V, double elsewhere
 
 BuildResult build_rig(const io::Subject& s, const BuildOptions& o, const std::function<void(int, int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto captures = correspond::correspond_subject(s, o.correspond, o.trust_landmarks, progress);
+  const auto captures = correspond::correspond_subject(s, o.correspond, o.trust_landmarks, progress);
+  BuildResult b = rig_from_correspondence(s, captures, o);
+  b.report["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return b;
+}
+
+BuildResult rig_from_correspondence(const io::Subject& s, const std::vector<correspond::CaptureResult>& captures,
+                                    const BuildOptions& o) {
+  if (captures.empty() || captures.front().name != "neutral")
+    throw Error(s.name + ": a rig needs the neutral corresponded first");
+  const auto t0 = std::chrono::steady_clock::now();
   BuildResult b;
   const auto& neutral = captures.front();
   b.rig.neutral = neutral.result.mesh;

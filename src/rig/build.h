@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "correspond/correspond.h"
+#include "correspond/subject.h"
 #include "io/subject.h"
 #include "rig/rig.h"
 
@@ -24,9 +25,14 @@ struct BuildResult {
 /// nose bridge, eye corners, temples and nose tip (landmark vertices 0..47 give the regions).
 Eigen::VectorXd stable_region_weights(const Eigen::MatrixXd& V, double elsewhere = 0.02);
 
-/// Corresponds every capture, aligns each expression to the neutral by robust weighted
-/// Procrustes on the stable region, and stores M^k = T^-1(P_k) - P_0 under the capture's name.
+/// Corresponds every capture, then rig_from_correspondence.
 BuildResult build_rig(const io::Subject& subject, const BuildOptions& options = {},
                       const std::function<void(int, int)>& progress = {});
+
+/// The rig from captures already in correspondence (neutral first): each expression aligned
+/// to the neutral by robust weighted Procrustes on the stable region, M^k = T^-1(P_k) - P_0
+/// stored under the capture's name.
+BuildResult rig_from_correspondence(const io::Subject& subject, const std::vector<correspond::CaptureResult>& captures,
+                                    const BuildOptions& options = {});
 
 }  // namespace facerig::rig
