@@ -1,6 +1,5 @@
 #include "io/gltf.h"
 
-#include <stb_image.h>
 #include <tiny_gltf.h>
 
 #include <cstring>
@@ -426,12 +425,7 @@ bool decode_gltf_image(tinygltf::Image* image, const int, std::string* err, std:
       std::size_t stride = 0;
       view_data(*load.model, image->bufferView, 0, 1, std::size_t(size), stride, "embedded image");
     }
-    // Sizes first: a few header bytes can claim a 32000 x 32000 JPEG (GBs and a minute to decode).
-    constexpr int max_side = 16384;  // the largest texture GPUs take
-    int w = 0, h = 0, n = 0;
-    if (size > 0 && stbi_info_from_memory(bytes, size, &w, &h, &n) && (w > max_side || h > max_side))
-      throw Error("embedded image: " + std::to_string(w) + " x " + std::to_string(h) +
-                  " pixels, more than " + std::to_string(max_side) + " a side");
+    // decode_image refuses images over 16384 a side before decoding them.
     const Image img = decode_image(bytes, std::size_t(std::max(size, 0)), "embedded image");
     image->width = img.width;
     image->height = img.height;
