@@ -31,7 +31,7 @@ bool folder_has_only(const fs::path& dir, std::size_t n) {
 TEST(Cli, HelpDocumentsEveryVerb) {
   const auto r = test::run_cli("--help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* verb : {"sample", "landmarks", "convert", "info", "demo"})
+  for (const char* verb : {"sample", "landmarks", "convert", "info", "correspond", "build", "pose", "animate", "demo"})
     EXPECT_NE(r.output.find(verb), std::string::npos) << verb;
   const auto lm = test::run_cli("landmarks --help");
   EXPECT_NE(lm.output.find("from-ibug68"), std::string::npos);
