@@ -22,7 +22,7 @@ struct BuildResult {
 };
 
 /// The vertices of a template-topology mesh that expressions move least: those nearest the
-/// nose bridge, eye corners, temples and nose tip (landmark vertices 0..47 give the regions).
+/// nose bridge, eye corners, temples, nose tip and forehead (landmark vertices 0..47 give the regions).
 Eigen::VectorXd stable_region_weights(const Eigen::MatrixXd& V, double elsewhere = 0.02);
 
 /// Corresponds every capture, then rig_from_correspondence.
