@@ -34,9 +34,9 @@ else
   echo "facerig setup: all ${#PACKAGES[@]} packages present"
 fi
 
-# The glTF validator (npm), into tools/js/node_modules.
+# The glTF validator and three.js (npm), into tools/js/node_modules.
 cd "$HERE/js"
-if [ ! -d node_modules/gltf-validator ]; then
-  echo "facerig setup: npm install (gltf-validator)"
+if [ ! -d node_modules/gltf-validator ] || [ ! -d node_modules/three ]; then
+  echo "facerig setup: npm install (gltf-validator, three)"
   npm install --no-audit --no-fund --loglevel=error
 fi

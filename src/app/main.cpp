@@ -43,6 +43,10 @@ int main(int argc, char** argv) {
   cv->add_option("--gltf-mesh", conv.gltf_mesh, "glTF input: mesh or node name");
   cv->add_option("--morph-target", conv.morph_target, "glTF input: apply this morph target at weight 1");
   cv->add_option("--units", conv.units, "Units of the input (mm cm dm m), recorded in GLB output");
+  cv->add_option("--axes", conv.axes,
+                 "Re-orient: the new x,y,z as signed old axes, a rotation, e.g. --axes=-y,-x,-z "
+                 "(write it with '=' when it starts with '-')");
+  cv->add_option("--translate", conv.translate, "Add X,Y,Z to every vertex (after --axes), e.g. --translate=0,0,-1200");
   cv->add_flag("--ascii", conv.ascii, "PLY output in ASCII");
   bool conv_quiet = false;
   cv->add_flag("--quiet", conv_quiet, "No progress output");
@@ -53,7 +57,7 @@ int main(int argc, char** argv) {
   in->add_flag("--json", info.json, "One line of JSON");
 
   CorrespondArgs corr;
-  auto* co = app.add_subcommand("correspond", "Put a scan (or every scan of a subject) into template correspondence: 9648 vertices, 18944 triangles with llLL");
+  auto* co = app.add_subcommand("correspond", "Put a scan (or every scan of a subject) into template correspondence: 9648 vertices, 18944 triangles (template subdivided twice linearly, twice by Loop)");
   co->add_option("scan", corr.scan, "Scan mesh (.obj .ply .glb)");
   co->add_option("--landmarks", corr.landmarks, "facerig-48 landmark file of the scan");
   co->add_option("--subject", corr.subject, "Subject folder: correspond every capture");
@@ -77,6 +81,7 @@ int main(int argc, char** argv) {
   po->add_option("rig", pose.rig, "Rig (.glb)")->required();
   po->add_option("--weights", pose.weights, "joy=0.6,surprise=0.3")->required();
   po->add_option("-o,--output", pose.out, "Face to write (.obj .ply .glb)")->required();
+  po->add_flag("--quiet", pose.quiet, "No progress output");
 
   AnimateArgs anim;
   auto* an = app.add_subcommand("animate", "A glTF animation of a rig's shape weights from keys");
@@ -85,6 +90,7 @@ int main(int argc, char** argv) {
   an->add_option("--fps", anim.fps, "Frames per second of the sampled weights")->capture_default_str();
   an->add_option("--curve", anim.curve, "linear (as in the paper) or smooth (eased)")->capture_default_str();
   an->add_option("-o,--output", anim.out, "Animated GLB to write")->required();
+  an->add_flag("--quiet", anim.quiet, "No progress output");
 
   DemoArgs demo;
   auto* dm = app.add_subcommand("demo", "Run the whole pipeline on built-in sample data");

@@ -1,7 +1,9 @@
 #include "app/verbs.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <Eigen/LU>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -12,6 +14,7 @@
 #include "correspond/subject.h"
 #include "core/error.h"
 #include "core/files.h"
+#include "core/text.h"
 #include "geometry/mesh_query.h"
 #include "io/gltf.h"
 #include "io/mesh_io.h"
@@ -86,6 +89,43 @@ int run_landmarks_check(const CheckLandmarksArgs& a) {
   return 0;
 }
 
+namespace {
+// "-y,-x,-z" -> the signed permutation taking old coordinates to new ones.
+Eigen::Matrix3d parse_axes(const std::string& text) {
+  const auto parts = split_trimmed(text, ',');
+  const std::string what = "--axes \"" + text + "\"";
+  if (parts.size() != 3) throw Error(what + ": give three signed axes, e.g. -y,-x,-z");
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  for (int row = 0; row < 3; ++row) {
+    std::string p(parts[std::size_t(row)]);
+    double sign = 1;
+    if (!p.empty() && (p[0] == '-' || p[0] == '+')) {
+      sign = p[0] == '-' ? -1 : 1;
+      p = p.substr(1);
+    }
+    if (p.size() != 1 || p[0] < 'x' || p[0] > 'z') throw Error(what + ": '" + std::string(parts[std::size_t(row)]) + "' is not one of x y z -x -y -z");
+    A(row, p[0] - 'x') = sign;
+  }
+  if ((A.cwiseAbs().colwise().sum().array() != 1).any()) throw Error(what + ": each of x, y, z must appear once");
+  if (A.determinant() < 0)
+    throw Error(what + " mirrors the mesh (determinant -1), which would turn the face inside out; negate one more axis");
+  return A;
+}
+
+Eigen::RowVector3d parse_vector3(const std::string& text, const std::string& option) {
+  const auto parts = split_trimmed(text, ',');
+  if (parts.size() != 3) throw Error(option + " \"" + text + "\": give X,Y,Z");
+  Eigen::RowVector3d v;
+  for (int i = 0; i < 3; ++i) {
+    double x = 0;
+    if (!parse_number(parts[std::size_t(i)], x) || !std::isfinite(x))
+      throw Error(option + " \"" + text + "\": '" + std::string(parts[std::size_t(i)]) + "' is not a number");
+    v[i] = x;
+  }
+  return v;
+}
+}  // namespace
+
 int run_convert(const ConvertArgs& a) {
   io::ReadOptions ro;
   ro.gltf_mesh = a.gltf_mesh;
@@ -95,6 +135,12 @@ int run_convert(const ConvertArgs& a) {
     metres_per_unit(a.units);  // validates
     mesh.units = a.units;
   }
+  if (!a.axes.empty()) {
+    const Eigen::Matrix3d A = parse_axes(a.axes);
+    mesh.V = mesh.V * A.transpose();
+    for (auto& t : mesh.targets) t.D = t.D * A.transpose();
+  }
+  if (!a.translate.empty()) mesh.V.rowwise() += parse_vector3(a.translate, "--translate");
   io::WriteOptions wo;
   wo.ply_ascii = a.ascii;
   print_written(io::write_mesh(a.out, mesh, wo));

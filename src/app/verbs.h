@@ -28,6 +28,8 @@ int run_landmarks_check(const CheckLandmarksArgs& args);
 struct ConvertArgs {
   std::filesystem::path in, out;
   std::string gltf_mesh, morph_target, units;
+  std::string axes;       // "-y,-x,-z": new x, y, z from old axes (a rotation)
+  std::string translate;  // "X,Y,Z" added after the axes
   bool ascii = false;
 };
 int run_convert(const ConvertArgs& args);
@@ -57,6 +59,7 @@ int run_build(const BuildArgs& args);
 struct PoseArgs {
   std::filesystem::path rig, out;
   std::string weights;
+  bool quiet = false;
 };
 int run_pose(const PoseArgs& args);
 
@@ -65,6 +68,7 @@ struct AnimateArgs {
   std::string keys;
   double fps = 30;
   std::string curve = "linear";
+  bool quiet = false;
 };
 int run_animate(const AnimateArgs& args);
 

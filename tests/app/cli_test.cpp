@@ -95,6 +95,31 @@ TEST(Cli, ConvertWritesEveryFormat) {
   }
 }
 
+TEST(Cli, ConvertReorientsAndMovesAndRefusesMirrors) {
+  const fs::path dir = test::scratch("cli_convert_axes");
+  const Mesh grid = test::grid_mesh();
+  io::write_mesh(dir / "grid.ply", grid);
+  const auto r = test::run_cli("convert " + q(dir / "grid.ply") + " --axes=-y,-x,-z --translate=1,2,3 -o " +
+                               q(dir / "turned.ply"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Mesh m = io::read_mesh(dir / "turned.ply");
+  ASSERT_EQ(m.V.rows(), grid.V.rows());
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+    EXPECT_DOUBLE_EQ(m.V(i, 0), -grid.V(i, 1) + 1);
+    EXPECT_DOUBLE_EQ(m.V(i, 1), -grid.V(i, 0) + 2);
+    EXPECT_DOUBLE_EQ(m.V(i, 2), -grid.V(i, 2) + 3);
+  }
+  EXPECT_EQ(m.F, grid.F);  // a rotation keeps the winding
+  const auto mirror = test::run_cli("convert " + q(dir / "grid.ply") + " --axes=-x,y,z -o " + q(dir / "bad.ply"));
+  EXPECT_NE(mirror.exit_code, 0);
+  EXPECT_NE(mirror.output.find("mirrors"), std::string::npos) << mirror.output;
+  const auto twice = test::run_cli("convert " + q(dir / "grid.ply") + " --axes=x,x,z -o " + q(dir / "bad.ply"));
+  EXPECT_NE(twice.output.find("once"), std::string::npos) << twice.output;
+  const auto nan = test::run_cli("convert " + q(dir / "grid.ply") + " --translate=1,nan,3 -o " + q(dir / "bad.ply"));
+  EXPECT_NE(nan.exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir / "bad.ply"));
+}
+
 TEST(Cli, BrokenLandmarkFileIsRefusedNamingThePoint) {
   const fs::path dir = test::scratch("cli_landmarks");
   landmarks::Landmarks l;
