@@ -69,8 +69,13 @@ int main(int argc, char** argv) {
   co->add_flag("--quiet", corr.quiet, "No progress output");
 
   BuildArgs build;
-  auto* bu = app.add_subcommand("build", "Build a rig from a subject folder: correspondence, rigid alignment to the neutral, displacement shapes, as GLB with morph targets");
-  bu->add_option("subject", build.subject, "Subject folder (subject.json)")->required();
+  auto* bu = app.add_subcommand("build", "Build a rig from a subject folder: correspondence, rigid alignment to the neutral, displacement shapes, as GLB with morph targets (--average: one rig from several people)");
+  auto* bu_subject = bu->add_option("subject", build.subject, "Subject folder (subject.json)");
+  auto* bu_average = bu->add_option("--average", build.average,
+                                    "Average expression base: subject folders (or rigs, .glb) of several people, "
+                                    "each normalised to a common size, averaged into one rig");
+  bu_subject->excludes(bu_average);
+  bu_average->excludes(bu_subject);
   bu->add_option("-o,--output", build.out, "Rig to write (.glb)")->required();
   bu->add_option("--report", build.report, "Write a JSON report (per capture: correspondence, motion removed, sizes)");
   bu->add_flag("--trust-landmarks", build.trust_landmarks, "Pin every landmark as given (the seed paper)");

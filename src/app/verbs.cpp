@@ -23,6 +23,7 @@
 #include "landmarks/ibug68.h"
 #include "landmarks/pts.h"
 #include "rig/animate.h"
+#include "rig/average.h"
 #include "rig/build.h"
 #include "rig/rig.h"
 #include "sample/sample_face.h"
@@ -314,7 +315,58 @@ int run_correspond(const CorrespondArgs& a) {
   return 0;
 }
 
+namespace {
+int run_build_average(const BuildArgs& a) {
+  std::vector<io::Subject> subjects;
+  std::vector<int> subject_of(a.average.size(), -1);
+  int captures = 0;
+  for (std::size_t i = 0; i < a.average.size(); ++i)
+    if (!(fs::is_regular_file(a.average[i]) && a.average[i].extension() == ".glb")) {
+      subject_of[i] = int(subjects.size());
+      subjects.push_back(io::read_subject(a.average[i]));
+      captures += int(subjects.back().captures.size());
+    }
+  Progress progress("build", captures, a.quiet);
+  int done_before = 0;
+  std::vector<rig::Rig> rigs;
+  std::vector<std::string> names;
+  nlohmann::ordered_json builds = nlohmann::ordered_json::object();
+  for (std::size_t i = 0; i < a.average.size(); ++i) {
+    std::string name;
+    if (subject_of[i] < 0) {
+      rigs.push_back(rig::read_rig(a.average[i]));
+      name = a.average[i].stem().string();
+    } else {
+      const io::Subject& s = subjects[std::size_t(subject_of[i])];
+      rig::BuildResult b = rig::build_rig(s, {}, [&](int done, int) { progress.update(done_before + done); });
+      done_before += int(s.captures.size());
+      rigs.push_back(std::move(b.rig));
+      name = s.name.empty() ? a.average[i].filename().string() : s.name;
+      builds[name] = std::move(b.report);
+    }
+    for (const auto& other : names)
+      if (other == name) {
+        name += '-';
+        name += std::to_string(i + 1);
+      }
+    names.push_back(name);
+  }
+  rig::AverageResult avg = rig::average_rigs(rigs, names);
+  rig::write_rig(a.out, avg.rig);
+  std::vector<fs::path> written{a.out};
+  if (!a.report.empty()) {
+    avg.report["builds"] = std::move(builds);
+    write_file_atomically(a.report, avg.report.dump(1) + "\n");
+    written.push_back(a.report);
+  }
+  print_written(written);
+  return 0;
+}
+}  // namespace
+
 int run_build(const BuildArgs& a) {
+  if (!a.average.empty()) return run_build_average(a);
+  if (a.subject.empty()) throw Error("build: give a subject folder, or --average with several");
   const io::Subject s = io::read_subject(a.subject);
   Progress progress("build", int(s.captures.size()), a.quiet);
   rig::BuildOptions opt;

@@ -51,6 +51,7 @@ int run_correspond(const CorrespondArgs& args);
 
 struct BuildArgs {
   std::filesystem::path subject, out, report;
+  std::vector<std::filesystem::path> average;  // subject folders or rig GLBs to average
   bool trust_landmarks = false;
   bool quiet = false;
 };
