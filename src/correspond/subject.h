@@ -17,11 +17,13 @@ struct CaptureResult {
   double read_ms = 0;
 };
 
-/// Loads and corresponds every capture (textures of all). Unless `trust_landmarks`, an
+/// Loads and corresponds every capture (the textures of all with `all_textures`, else the
+/// neutral's only: a rig needs no other). Unless `trust_landmarks`, an
 /// expression's contour landmarks clicked on its scan's edge are predicted from the neutral
 /// (repair_edge_landmarks). `progress(done, total)` after each capture.
 std::vector<CaptureResult> correspond_subject(const io::Subject& subject, const CorrespondOptions& options,
                                               bool trust_landmarks,
-                                              const std::function<void(int, int)>& progress = {});
+                                              const std::function<void(int, int)>& progress = {},
+                                              bool all_textures = true);
 
 }  // namespace facerig::correspond

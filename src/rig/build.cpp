@@ -29,7 +29,7 @@ Eigen::VectorXd stable_region_weights(const Eigen::MatrixXd& V, double elsewhere
 
 BuildResult build_rig(const io::Subject& s, const BuildOptions& o, const std::function<void(int, int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  const auto captures = correspond::correspond_subject(s, o.correspond, o.trust_landmarks, progress);
+  const auto captures = correspond::correspond_subject(s, o.correspond, o.trust_landmarks, progress, /*all_textures=*/false);
   BuildResult b = rig_from_correspondence(s, captures, o);
   b.report["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return b;
@@ -55,6 +55,7 @@ BuildResult rig_from_correspondence(const io::Subject& s, const std::vector<corr
     const auto& last = c.result.steps.back();
     j["correspondence"] = {{"missed", last.missed}, {"flipped", last.flipped}, {"fallback", last.fallback},
                            {"residual_mean", c.result.residual.mean}, {"ms", c.result.total_ms}};
+    j["read_ms"] = c.read_ms;
     sources[c.name] = s.find(c.name)->mesh.string();
     if (c.name == "neutral") {
       b.report["captures"][c.name] = j;
