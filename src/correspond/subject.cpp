@@ -1,11 +1,10 @@
 #include "correspond/subject.h"
 
-#include <algorithm>
-#include <atomic>
+#include <tbb/parallel_for.h>
+
 #include <chrono>
 #include <exception>
 #include <mutex>
-#include <thread>
 
 #include "geometry/mesh_query.h"
 
@@ -48,12 +47,12 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
     finished();
     first = 1;
   }
-  // Then the expressions, independent of each other, on the machine's cores (one capture per
-  // task; each builds its own BVH). Errors surface in capture order, as a serial loop's would.
+  // Then the expressions, independent of each other, as parallel tasks (each builds its own
+  // BVH; TBB shares the cores with the loops inside). Errors surface in capture order, as a
+  // serial loop's would.
   std::vector<std::exception_ptr> errors(s.captures.size());
-  std::atomic<std::size_t> next{first};
-  auto work = [&] {
-    for (std::size_t i; (i = next++) < s.captures.size();) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(first, s.captures.size(), 1), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
       try {
         const bool repair = !trust_landmarks && s.captures[i].name != "neutral" && first == 1;
         out[i] = correspond_capture(s, s.captures[i], options, repair ? &neutral_landmarks : nullptr, all_textures,
@@ -61,16 +60,9 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
         finished();
       } catch (...) {
         errors[i] = std::current_exception();
-        next = s.captures.size();  // stop handing out work
       }
     }
-  };
-  const std::size_t threads =
-      std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, std::max<std::size_t>(1, s.captures.size() - first));
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  });
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   return out;
