@@ -1,5 +1,6 @@
 #include "app/verbs.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "align/rigid.h"
 #include "app/progress.h"
 #include "correspond/correspond.h"
 #include "correspond/drift.h"
@@ -406,12 +408,7 @@ int run_animate(const AnimateArgs& a) {
     throw file_error(a.rig, e.what());
   }
   anim.name = "keys: " + a.keys;
-  Mesh m = r.neutral;
-  m.targets = r.shapes;
-  nlohmann::json extras;
-  extras["rig"] = r.metadata;
-  extras["animation"] = {{"keys", a.keys}, {"fps", a.fps}, {"curve", a.curve}, {"frames", anim.times.size()}};
-  io::write_glb(a.out, m, extras, &anim);
+  rig::write_animated_rig(a.out, r, anim, {{"keys", a.keys}, {"fps", a.fps}, {"curve", a.curve}});
   print_written({a.out});
   return 0;
 }
@@ -484,18 +481,47 @@ int run_demo(const DemoArgs& a) {
     const fs::path rig_path = a.out / "rig.glb";
     rig::write_rig(rig_path, b.rig);
     write_file_atomically(a.out / "rig.report.json", b.report.dump(1) + "\n");
-    std::printf("   %-9s %12s %14s %14s\n", "shape", "motion (deg)", "mean disp (mm)", "max disp (mm)");
+    // The sample knows the head motion it applied (gt/truth.json, the neutral unmoved): how far
+    // the removed motion puts the face from the true one, mean over the rig's vertices.
+    const auto truth = nlohmann::json::parse(read_file(subject_dir / "gt" / "truth.json"));
+    std::printf("   %-9s %12s %11s %15s %14s %14s\n", "shape", "motion (deg)", "true (deg)", "motion err (mm)",
+                "mean disp (mm)", "max disp (mm)");
     for (const auto& [name, j] : b.report["captures"].items()) {
       if (name == "neutral") continue;
-      std::printf("   %-9s %12.2f %14.2f %14.2f\n", name.c_str(), j["motion_removed"]["rotation_deg"].get<double>(),
-                  j["displacement"]["mean"].get<double>(), j["displacement"]["max"].get<double>());
+      const auto& m = j["motion_removed"];
+      const auto& tm = truth["captures"][name]["rigid_motion"];
+      align::RigidTransform found, real;
+      for (int r = 0; r < 3; ++r) {
+        found.t[r] = m["translation"][r].get<double>();
+        real.t[r] = tm["translation"][r].get<double>();
+        for (int c = 0; c < 3; ++c) {
+          found.R(r, c) = m["rotation"][r][c].get<double>();
+          real.R(r, c) = tm["rotation"][r][c].get<double>();
+        }
+      }
+      const double err = (found.apply(b.rig.neutral.V) - real.apply(b.rig.neutral.V)).rowwise().norm().mean();
+      std::printf("   %-9s %12.2f %11.2f %15.2f %14.2f %14.2f\n", name.c_str(), m["rotation_deg"].get<double>(),
+                  real.rotation_degrees(), err, j["displacement"]["mean"].get<double>(), j["displacement"]["max"].get<double>());
     }
     std::printf("   wrote %s (%.0f ms from the correspondence)\n", rig_path.string().c_str(), b.report["ms"].get<double>());
-    Mesh face = b.rig.neutral;
-    face.V = rig::pose(b.rig, {{"joy", 0.6}, {"surprise", 0.3}});
-    const fs::path posed = a.out / "posed-joy0.6-surprise0.3.glb";
-    io::write_glb(posed, face, {{"source", "facerig demo: pose joy=0.6,surprise=0.3"}});
-    std::printf("   wrote %s\n\n", posed.string().c_str());
+    std::printf("\n6. posed faces (P_0 + sum w_k M^k) and an animation of the weights\n");
+    for (const char* w : {"joy=0.5", "joy=1", "joy=0.6,surprise=0.3", "anger=0.8,disgust=0.4"}) {
+      Mesh face = b.rig.neutral;
+      face.V = rig::pose(b.rig, rig::parse_weights(w));
+      std::string name(w);
+      std::replace(name.begin(), name.end(), ',', '-');
+      std::replace(name.begin(), name.end(), '=', '-');
+      const fs::path posed = a.out / ("posed-" + name + ".glb");
+      io::write_glb(posed, face, {{"source", std::string("facerig demo: pose ") + w}});
+      std::printf("   wrote %s\n", posed.string().c_str());
+    }
+    const std::string keys = "0:neutral; 1:joy=1; 2:joy=1,surprise=0.3; 3:surprise=1; 4:neutral";
+    io::MorphAnimation anim = rig::animate(b.rig, rig::parse_keys(keys), 30, rig::Curve::smooth);
+    anim.name = "keys: " + keys;
+    const fs::path anim_path = a.out / "animation.glb";
+    rig::write_animated_rig(anim_path, b.rig, anim, {{"keys", keys}, {"fps", 30}, {"curve", "smooth"}});
+    std::printf("   wrote %s (%zu frames at 30 fps, eased: \"%s\")\n\n", anim_path.string().c_str(), anim.times.size(),
+                keys.c_str());
   }
   std::printf("done: outputs in %s\n", a.out.string().c_str());
   return 0;

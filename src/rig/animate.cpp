@@ -60,4 +60,15 @@ io::MorphAnimation animate(const Rig& rig, const std::vector<Key>& keys, double 
   return a;
 }
 
+void write_animated_rig(const std::filesystem::path& path, const Rig& rig, const io::MorphAnimation& animation,
+                        const nlohmann::json& info) {
+  Mesh m = rig.neutral;
+  m.targets = rig.shapes;
+  nlohmann::json extras;
+  extras["rig"] = rig.metadata;
+  extras["animation"] = info.is_null() ? nlohmann::json::object() : info;
+  extras["animation"]["frames"] = animation.times.size();
+  io::write_glb(path, m, extras, &animation);
+}
+
 }  // namespace facerig::rig
