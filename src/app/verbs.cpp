@@ -194,6 +194,21 @@ int run_info(const InfoArgs& a) {
     const auto p = landmarks::read_pts(a.path);
     j["points"] = p.P.rows();
     j["ibug_first"] = p.ibug.front();
+  } else if ((ext == ".glb" || ext == ".gltf") && !io::read_gltf_facerig_extras(a.path).is_null()) {
+    // A facerig GLB (a rig, an animation, a posed face): the mesh, then what facerig recorded.
+    const rig::Rig r = rig::read_rig(a.path);
+    Mesh m = r.neutral;
+    m.targets = r.shapes;
+    j = mesh_info(m);
+    nlohmann::ordered_json shapes = nlohmann::ordered_json::object();
+    for (const auto& sh : r.shapes) {
+      const Eigen::VectorXd len = sh.D.rowwise().norm();
+      shapes[sh.name] = {{"mean_displacement", len.mean()}, {"max_displacement", len.maxCoeff()}};
+    }
+    if (!r.shapes.empty()) j["shapes"] = shapes;
+    const auto extras = io::read_gltf_facerig_extras(a.path);
+    for (const auto& [k, v] : extras.items())
+      if (k != "units") j["facerig"][k] = v;
   } else {
     j = mesh_info(io::read_mesh(a.path));
   }

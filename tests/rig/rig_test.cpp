@@ -98,6 +98,14 @@ TEST(RigCli, BuildAndPoseWriteFilesAndRefuseUnknownShapes) {
   EXPECT_NE(r.output.find("rig.glb"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("smile"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "x.ply"));
+  // info describes the rig: its shapes with their sizes and what facerig recorded.
+  r = test::run_cli("info --json '" + (dir / "rig.glb").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto info = nlohmann::json::parse(r.output);
+  EXPECT_EQ(info["vertices"], 9648);
+  EXPECT_EQ(info["shapes"].size(), 6u);
+  EXPECT_GT(info["shapes"]["surprise"]["max_displacement"].get<double>(), 5.0);  // mm: the rig's own units
+  EXPECT_EQ(info["facerig"]["rig"]["convention"], "facerig-48");
   if (std::system("node --version >/dev/null 2>&1") == 0 &&
       fs::exists(fs::path(FACERIG_SOURCE_DIR) / "tools/js/node_modules/gltf-validator")) {
     const auto v = test::run_cli_command("node '" + (fs::path(FACERIG_SOURCE_DIR) / "tools/js/validate-gltf.js").string() +
