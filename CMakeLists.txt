@@ -25,6 +25,8 @@ find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# Offscreen OpenGL: libepoxy loads GL and EGL (Mesa's surfaceless platform here).
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 
 set(FACERIG_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-missing-field-initializers)
 
@@ -42,7 +44,8 @@ add_library(facerig STATIC ${FACERIG_LIB_SOURCES})
 target_include_directories(facerig PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(facerig PRIVATE ${FACERIG_WARNINGS})
 target_link_libraries(facerig PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog
-  PRIVATE embree nanoflann::nanoflann TBB::tbb TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader_double PkgConfig::STB)
+  PRIVATE embree nanoflann::nanoflann TBB::tbb TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader_double PkgConfig::STB
+  PkgConfig::EPOXY)
 set_target_properties(facerig PROPERTIES OUTPUT_NAME facerig POSITION_INDEPENDENT_CODE ON)
 target_compile_definitions(facerig PUBLIC FACERIG_VERSION="${PROJECT_VERSION}")
 

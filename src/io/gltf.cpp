@@ -510,6 +510,39 @@ nlohmann::json read_gltf_facerig_extras(const fs::path& path) {
   return nlohmann::json::object();
 }
 
+std::optional<MorphAnimation> read_gltf_animation(const fs::path& path) {
+  const std::string bytes = read_file(path);
+  const bool binary = extension_of(path) == ".glb" || bytes.substr(0, 4) == "glTF";
+  const tinygltf::Model model = load_model(bytes, path.string(), binary, path.parent_path().string(), false);
+  for (const auto& anim : model.animations)
+    for (const auto& ch : anim.channels) {
+      if (ch.target_path != "weights") continue;
+      if (ch.sampler < 0 || ch.sampler >= int(anim.samplers.size()))
+        throw file_error(path, "animation \"" + anim.name + "\" names a sampler it lacks");
+      const auto& sm = anim.samplers[std::size_t(ch.sampler)];
+      const std::string what = path.string() + ": animation \"" + anim.name + "\"";
+      const Eigen::MatrixXd t = read_accessor(model, sm.input, 1, what + " times");
+      const Eigen::MatrixXd w = read_accessor(model, sm.output, 1, what + " weights");
+      const bool cubic = sm.interpolation == "CUBICSPLINE";
+      const Eigen::Index frames = t.rows(), per = cubic ? 3 : 1;
+      if (frames == 0 || w.rows() % (frames * per) != 0)
+        throw file_error(path, "animation \"" + anim.name + "\" has " + std::to_string(w.rows()) +
+                                   " weights for " + std::to_string(frames) + " times");
+      const Eigen::Index targets = w.rows() / (frames * per);
+      MorphAnimation a;
+      a.name = anim.name;
+      a.weights.resize(frames, targets);
+      for (Eigen::Index f = 0; f < frames; ++f) {
+        if (!std::isfinite(t(f, 0)) || (f > 0 && t(f, 0) < t(f - 1, 0)))
+          throw file_error(path, "animation \"" + anim.name + "\" times are not increasing at key " + std::to_string(f));
+        a.times.push_back(t(f, 0));
+        for (Eigen::Index k = 0; k < targets; ++k) a.weights(f, k) = w((f * per + (cubic ? 1 : 0)) * targets + k, 0);
+      }
+      return a;
+    }
+  return std::nullopt;
+}
+
 // ---------------------------------------------------------------- writing
 
 namespace {

@@ -3,6 +3,7 @@
 #pragma once
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -30,6 +31,11 @@ struct MorphAnimation {
   std::vector<double> times;  // seconds, increasing
   Eigen::MatrixXd weights;    // #times by #targets
 };
+
+/// The first animation of a glTF file that drives morph weights (a node's "weights" path),
+/// sampled as stored: times and #times by #targets weights. std::nullopt when there is none.
+/// CUBICSPLINE samplers keep their values (tangents dropped).
+std::optional<MorphAnimation> read_gltf_animation(const std::filesystem::path& path);
 
 /// Encodes a mesh as GLB bytes: positions in metres (mesh.units, "m" when empty), normals,
 /// per-vertex UVs (seams split, with a _VERTEX_ID attribute so they merge back on read),

@@ -1,0 +1,99 @@
+// Offscreen rendering: a face that fills the frame's centre, every view, framing, and clear
+// errors for bad sizes and views.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "io/mesh_io.h"
+#include "render/canvas.h"
+#include "render/renderer.h"
+#include "rig/build.h"
+#include "rig/rig.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace facerig;
+using facerig::test::error_of;
+
+namespace {
+const rig::Rig& sample_rig() {
+  static const rig::Rig r = rig::build_rig(io::read_subject(test::sample_subject())).rig;
+  return r;
+}
+// Fraction of pixels that differ from the white background.
+double covered(const Image& im) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < im.pixels.size(); i += 3)
+    if (im.pixels[i] < 245 || im.pixels[i + 1] < 245 || im.pixels[i + 2] < 245) ++n;
+  return double(n) / double(im.width * im.height);
+}
+bool is_background(const Image& im, int x, int y) {
+  const auto* p = im.at(x, y);
+  return p[0] >= 245 && p[1] >= 245 && p[2] >= 245;
+}
+}  // namespace
+
+TEST(Render, TexturedFaceCoversTheCentreInEveryView) {
+  render::Renderer r(320, 240);
+  SCOPED_TRACE(r.device());
+  r.set_mesh(sample_rig().neutral);
+  const auto box = bounds(sample_rig().neutral.V);
+  Image front;
+  for (auto view : {render::View::front, render::View::left, render::View::right, render::View::three_quarter}) {
+    const Image im = r.draw(render::frame_camera(box, view, 320.0 / 240.0));
+    ASSERT_EQ(im.width, 320);
+    ASSERT_EQ(im.height, 240);
+    EXPECT_FALSE(is_background(im, 160, 120)) << int(view);
+    EXPECT_GT(covered(im), view == render::View::front ? 0.2 : 0.08) << int(view);
+    // Framed: the corners stay background.
+    EXPECT_TRUE(is_background(im, 0, 0));
+    EXPECT_TRUE(is_background(im, 319, 239));
+    if (view == render::View::front) front = im;
+  }
+  // The texture shows: the front image has many distinct colours, not one flat grey.
+  std::set<int> colours;
+  for (std::size_t i = 0; i < front.pixels.size(); i += 3)
+    colours.insert(front.pixels[i] / 8 * 1024 + front.pixels[i + 1] / 8 * 32 + front.pixels[i + 2] / 8);
+  EXPECT_GT(colours.size(), 200u);
+  write_image(test::scratch("render") / "front.png", front);
+}
+
+TEST(Render, PositionsChangeThePictureAndColoursReplaceTheTexture) {
+  const rig::Rig& rig = sample_rig();
+  render::Renderer r(200, 200);
+  r.set_mesh(rig.neutral);
+  const auto cam = render::frame_camera(bounds(rig.neutral.V), render::View::front, 1.0);
+  const Image a = r.draw(cam);
+  const Image b = r.draw(cam, rig.neutral.V + rig.find("surprise")->D);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) differ += a.pixels[i] != b.pixels[i];
+  EXPECT_GT(differ, a.pixels.size() / 50);
+  render::DrawOptions red;
+  red.colours = Eigen::MatrixXd::Zero(rig.neutral.V.rows(), 3);
+  red.colours.col(0).setOnes();
+  const Image c = r.draw(cam, {}, red);
+  const auto* p = c.at(100, 100);
+  EXPECT_GT(p[0], 3 * std::max<int>(1, std::max(p[1], p[2])));
+}
+
+TEST(Render, BadSizesAndViewsAreClearErrors) {
+  EXPECT_NE(error_of([] { render::Renderer r(0, 10); }).find("1 to 8192"), std::string::npos);
+  EXPECT_NE(error_of([] { render::parse_size("640x0"); }).find("1 to 8192"), std::string::npos);
+  EXPECT_NE(error_of([] { render::parse_size("big"); }).find("WIDTHxHEIGHT"), std::string::npos);
+  EXPECT_EQ(render::parse_size("640x480"), std::make_pair(640, 480));
+  const auto e = error_of([] { render::parse_view("top"); });
+  EXPECT_NE(e.find("top"), std::string::npos);
+  EXPECT_NE(e.find("three-quarter"), std::string::npos);
+}
+
+TEST(Render, TextIsDrawnAndMeasured) {
+  Image im = render::blank_image(200, 40);
+  render::draw_text(im, 5, 30, "joy 100 %", 24);
+  EXPECT_GT(render::text_width("joy 100 %", 24), 60);
+  EXPECT_LT(render::text_width("joy 100 %", 24), 190);
+  double dark = 0;
+  for (std::size_t i = 0; i < im.pixels.size(); i += 3) dark += im.pixels[i] < 128;
+  EXPECT_GT(dark, 100);
+  EXPECT_NEAR(render::colormap(0).x(), 0.267, 1e-9);
+  EXPECT_NEAR(render::colormap(1).z(), 0.144, 1e-9);
+}
