@@ -97,6 +97,21 @@ int main(int argc, char** argv) {
   an->add_option("-o,--output", anim.out, "Animated GLB to write")->required();
   an->add_flag("--quiet", anim.quiet, "No progress output");
 
+  RenderArgs rend;
+  auto* re = app.add_subcommand("render", "Render a mesh, rig or animation offscreen: a picture, a figure sheet or a video with sound");
+  re->add_option("input", rend.in, "Mesh (.obj .ply .glb) or rig / animation (.glb)")->required();
+  re->add_option("-o,--output", rend.out, "Image to write (.png .jpg)");
+  re->add_option("--weights", rend.weights, "Pose the rig first: joy=0.6,surprise=0.3");
+  re->add_option("--view", rend.view, "front, left, right or three-quarter")->capture_default_str();
+  re->add_option("--size", rend.size, "WIDTHxHEIGHT of the picture or video (default 640x480), of one cell of a sheet (default 220x260)");
+  re->add_option("--sheet", rend.sheet, "A figure sheet of the rig: expressions (0-100 %), heatmap (|M| colour map) or vectors");
+  re->add_option("--shapes", rend.shapes, "--sheet: these shapes only, in this order (joy,fear)");
+  re->add_option("--vector-scale", rend.vector_scale, "--sheet vectors: draw displacements this many times longer")->capture_default_str();
+  re->add_option("--video", rend.video, "Render the GLB's animation to this MP4 (H.264), frame by frame");
+  re->add_option("--audio", rend.audio, "--video: a WAV to mux in (AAC); the video lasts at least as long");
+  re->add_option("--fps", rend.fps, "--video: frames per second")->capture_default_str();
+  re->add_flag("--quiet", rend.quiet, "No progress output");
+
   DemoArgs demo;
   auto* dm = app.add_subcommand("demo", "Run the whole pipeline on built-in sample data");
   dm->add_option("-o,--output", demo.out, "Output folder")->capture_default_str();
@@ -116,6 +131,7 @@ int main(int argc, char** argv) {
     if (*bu) return run_build(build);
     if (*po) return run_pose(pose);
     if (*an) return run_animate(anim);
+    if (*re) return run_render(rend);
     if (*dm) return run_demo(demo);
   } catch (const facerig::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

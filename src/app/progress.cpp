@@ -12,6 +12,12 @@ Progress::~Progress() {
   if (drawn_) std::fputc('\n', stderr);
 }
 
+void Progress::done() {
+  if (drawn_) std::fputc('\n', stderr);
+  drawn_ = false;
+  show_ = false;
+}
+
 void Progress::update(int done) {
   if (!show_ || total_ <= 0) return;
   const int width = 30;

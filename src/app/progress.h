@@ -9,6 +9,9 @@ class Progress {
   Progress(std::string label, int total, bool quiet);
   ~Progress();
   void update(int done);
+  void set_total(int total) { total_ = total; }
+  /// Ends the line now (before printing results), not at destruction.
+  void done();
 
  private:
   std::string label_;

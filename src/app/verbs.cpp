@@ -28,6 +28,9 @@
 #include "rig/average.h"
 #include "rig/build.h"
 #include "rig/rig.h"
+#include "render/renderer.h"
+#include "render/sheet.h"
+#include "render/video.h"
 #include "sample/sample_face.h"
 
 namespace facerig::app {
@@ -424,6 +427,70 @@ int run_animate(const AnimateArgs& a) {
   }
   anim.name = "keys: " + a.keys;
   rig::write_animated_rig(a.out, r, anim, {{"keys", a.keys}, {"fps", a.fps}, {"curve", a.curve}});
+  print_written({a.out});
+  return 0;
+}
+
+int run_render(const RenderArgs& a) {
+  const render::View view = render::parse_view(a.view);
+  const int modes = int(!a.sheet.empty()) + int(!a.video.empty());
+  if (modes > 1) throw Error("render: give --sheet or --video, not both");
+  if (a.video.empty() && a.out.empty()) throw Error("render: say where the picture goes with -o IMG.png");
+  if (!a.video.empty() && !a.weights.empty()) throw Error("render: --weights poses a picture; a video follows the animation");
+  const std::string ext = extension_of(a.in);
+  rig::Rig r;
+  if (ext == ".glb" || ext == ".gltf") {
+    r = rig::read_rig(a.in);
+  } else {
+    r.neutral = io::read_mesh(a.in);
+    r.shapes = std::move(r.neutral.targets);
+    r.neutral.targets.clear();
+  }
+  if (!a.video.empty()) {
+    const auto anim = io::read_gltf_animation(a.in);
+    if (!anim) throw file_error(a.in, "has no animation of morph weights (make one with facerig animate)");
+    render::VideoOptions vo;
+    if (!a.size.empty()) std::tie(vo.width, vo.height) = render::parse_size(a.size);
+    vo.fps = a.fps;
+    vo.view = view;
+    vo.audio = a.audio;
+    Progress progress("render", 1, a.quiet);
+    const auto res = render::write_video(a.video, r, *anim, vo, [&](int done, int total) {
+      progress.set_total(total);
+      progress.update(done);
+    });
+    progress.done();
+    std::printf("wrote %s (%d frames, %.2f s at %g fps, %.0f fps rendered)\n", a.video.string().c_str(), res.frames,
+                res.seconds, a.fps, res.frames / std::max(1e-9, res.render_ms / 1000));
+    return 0;
+  }
+  Image im;
+  if (!a.sheet.empty()) {
+    render::SheetOptions so;
+    if (!a.size.empty()) std::tie(so.cell_width, so.cell_height) = render::parse_size(a.size);
+    so.view = view;
+    for (const auto& n : split_trimmed(a.shapes, ',')) so.shapes.emplace_back(n);
+    so.vector_scale = a.vector_scale;
+    try {
+      im = render::figure_sheet(r, render::parse_sheet(a.sheet), so);
+    } catch (const Error& e) {
+      throw file_error(a.in, e.what());
+    }
+  } else {
+    auto [w, h] = a.size.empty() ? std::pair{640, 480} : render::parse_size(a.size);
+    Eigen::MatrixXd V = r.neutral.V;
+    if (!a.weights.empty()) {
+      try {
+        V = rig::pose(r, rig::parse_weights(a.weights));
+      } catch (const Error& e) {
+        throw file_error(a.in, e.what());
+      }
+    }
+    render::Renderer ren(w, h);
+    ren.set_mesh(r.neutral);
+    im = ren.draw(render::frame_camera(bounds(V), view, double(w) / double(h)), V);
+  }
+  write_image(a.out, im);
   print_written({a.out});
   return 0;
 }

@@ -73,6 +73,15 @@ struct AnimateArgs {
 };
 int run_animate(const AnimateArgs& args);
 
+struct RenderArgs {
+  std::filesystem::path in, out, video, audio;
+  std::string weights, view = "front", size, sheet, shapes;
+  double fps = 30;
+  double vector_scale = 1;
+  bool quiet = false;
+};
+int run_render(const RenderArgs& args);
+
 struct DemoArgs {
   std::filesystem::path out = "demo-out";
   unsigned seed = 1;
