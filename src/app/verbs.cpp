@@ -604,6 +604,35 @@ int run_demo(const DemoArgs& a) {
     rig::write_animated_rig(anim_path, b.rig, anim, {{"keys", keys}, {"fps", 30}, {"curve", "smooth"}});
     std::printf("   wrote %s (%zu frames at 30 fps, eased: \"%s\")\n\n", anim_path.string().c_str(), anim.times.size(),
                 keys.c_str());
+
+    std::printf("7. pictures, offscreen (OpenGL through EGL), and a video of the animation\n");
+    {
+      render::Renderer ren(640, 480);
+      ren.set_mesh(b.rig.neutral);
+      const Eigen::MatrixXd V = rig::pose(b.rig, {{"joy", 0.6}, {"surprise", 0.3}});
+      const fs::path pic = a.out / "posed-joy-0.6-surprise-0.3.png";
+      write_image(pic, ren.draw(render::frame_camera(bounds(V), render::View::three_quarter, 640.0 / 480.0), V));
+      std::printf("   wrote %s (%s)\n", pic.string().c_str(), ren.device().c_str());
+    }
+    for (const char* kind : {"expressions", "heatmap", "vectors"}) {
+      const fs::path sheet = a.out / (std::string("sheet-") + kind + ".png");
+      write_image(sheet, render::figure_sheet(b.rig, render::parse_sheet(kind)));
+      std::printf("   wrote %s (the paper's %s)\n", sheet.string().c_str(),
+                  std::string(kind) == "expressions" ? "Figure 4" : std::string(kind) == "heatmap" ? "Figure 3, bottom" : "Figure 3, middle");
+    }
+    if (std::system("ffmpeg -version >/dev/null 2>&1") == 0) {
+      const fs::path video = a.out / "animation.mp4";
+      Progress progress("   video", 1, a.quiet);
+      const auto res = render::write_video(video, b.rig, anim, {}, [&](int done, int total) {
+        progress.set_total(total);
+        progress.update(done);
+      });
+      progress.done();
+      std::printf("   wrote %s (%d frames, %.1f s, H.264)\n", video.string().c_str(), res.frames, res.seconds);
+    } else {
+      std::printf("   (no ffmpeg: the video is left out; tools/setup.sh installs it)\n");
+    }
+    std::printf("\n");
   }
   std::printf("done: outputs in %s\n", a.out.string().c_str());
   return 0;

@@ -31,8 +31,17 @@ bool folder_has_only(const fs::path& dir, std::size_t n) {
 TEST(Cli, HelpDocumentsEveryVerb) {
   const auto r = test::run_cli("--help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* verb : {"sample", "landmarks", "convert", "info", "correspond", "build", "pose", "animate", "demo"})
+  for (const char* verb :
+       {"sample", "landmarks", "convert", "info", "correspond", "build", "pose", "animate", "render", "demo"}) {
     EXPECT_NE(r.output.find(verb), std::string::npos) << verb;
+    // Every verb documents its own options.
+    const auto own = test::run_cli(std::string(verb) + " --help");
+    EXPECT_EQ(own.exit_code, 0) << verb;
+    EXPECT_NE(own.output.find("Options:"), std::string::npos) << verb << "\n" << own.output;
+  }
+  const auto render = test::run_cli("render --help");
+  for (const char* opt : {"--sheet", "--video", "--audio", "--view", "--size", "--weights"})
+    EXPECT_NE(render.output.find(opt), std::string::npos) << opt;
   const auto lm = test::run_cli("landmarks --help");
   EXPECT_NE(lm.output.find("from-ibug68"), std::string::npos);
   EXPECT_NE(test::run_cli("no-such-verb").exit_code, 0);
