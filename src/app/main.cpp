@@ -97,6 +97,25 @@ int main(int argc, char** argv) {
   an->add_option("-o,--output", anim.out, "Animated GLB to write")->required();
   an->add_flag("--quiet", anim.quiet, "No progress output");
 
+  AverageArgs avg;
+  auto* av = app.add_subcommand("average", "The average face of faces in template topology: generalised Procrustes, mean of each vertex, mean texture, principal components");
+  av->add_option("faces", avg.faces, "Rigs (.glb) or corresponded meshes (.obj .ply .glb), two or more")->required();
+  av->add_option("-o,--output", avg.out, "Average face to write (.glb)")->required();
+  av->add_flag("--scale", avg.scale, "Align with a uniform scale too (average the shapes, not the sizes)");
+  av->add_option("--texture-size", avg.texture_size, "Side of the mean texture in pixels")->capture_default_str();
+  av->add_option("--report", avg.report, "Write a JSON report (per face: alignment, distance to the mean; components)");
+  av->add_flag("--quiet", avg.quiet, "No progress output");
+
+  CaricatureArgs car;
+  auto* ca = app.add_subcommand("caricature", "Push a face away from the average (F > 1) or pull it closer (F < 1): P' = A + F (P - A); a rig stays a rig");
+  ca->add_option("face", car.face, "Rig (.glb) or corresponded mesh")->required();
+  ca->add_option("--average", car.average, "Average face from facerig average (.glb)")->required();
+  ca->add_option("--factor", car.factor, "F: above 1 caricature, 0 to 1 anti-caricature")->capture_default_str();
+  ca->add_flag("--pca", car.pca, "Exaggerate in the average's principal components, each by how unusual it is (its variance), not how large");
+  ca->add_option("--align", car.align, "rigid or similarity (default: as the average was made)");
+  ca->add_option("-o,--output", car.out, "Face or rig to write (.glb .obj .ply)")->required();
+  ca->add_flag("--quiet", car.quiet, "No progress output");
+
   RenderArgs rend;
   auto* re = app.add_subcommand("render", "Render a mesh, rig or animation offscreen: a picture, a figure sheet or a video with sound");
   re->add_option("input", rend.in, "Mesh (.obj .ply .glb) or rig / animation (.glb)")->required();
@@ -104,7 +123,10 @@ int main(int argc, char** argv) {
   re->add_option("--weights", rend.weights, "Pose the rig first: joy=0.6,surprise=0.3");
   re->add_option("--view", rend.view, "front, left, right or three-quarter")->capture_default_str();
   re->add_option("--size", rend.size, "WIDTHxHEIGHT of the picture or video (default 640x480), of one cell of a sheet (default 220x260)");
-  re->add_option("--sheet", rend.sheet, "A figure sheet of the rig: expressions (0-100 %), heatmap (|M| colour map) or vectors");
+  re->add_option("--sheet", rend.sheet, "A figure sheet: expressions (0-100 %), heatmap (|M| colour map), vectors, or caricature (with --average)");
+  re->add_option("--average", rend.average, "--sheet caricature: the average face (facerig average)");
+  re->add_option("--factors", rend.factors, "--sheet caricature: the columns, e.g. 0.5,1,1.5")->capture_default_str();
+  re->add_flag("--pca", rend.pca, "--sheet caricature: a second row exaggerated in the principal components");
   re->add_option("--shapes", rend.shapes, "--sheet: these shapes only, in this order (joy,fear)");
   re->add_option("--vector-scale", rend.vector_scale, "--sheet vectors: draw displacements this many times longer")->capture_default_str();
   re->add_option("--video", rend.video, "Render the GLB's animation to this MP4 (H.264), frame by frame");
@@ -132,6 +154,8 @@ int main(int argc, char** argv) {
     if (*po) return run_pose(pose);
     if (*an) return run_animate(anim);
     if (*re) return run_render(rend);
+    if (*av) return run_average(avg);
+    if (*ca) return run_caricature(car);
     if (*dm) return run_demo(demo);
   } catch (const facerig::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -28,6 +28,8 @@
 #include "rig/average.h"
 #include "rig/build.h"
 #include "rig/rig.h"
+#include "caricature/average.h"
+#include "caricature/caricature.h"
 #include "render/renderer.h"
 #include "render/sheet.h"
 #include "render/video.h"
@@ -431,6 +433,88 @@ int run_animate(const AnimateArgs& a) {
   return 0;
 }
 
+namespace {
+// A rig (.glb: neutral + shapes) or any mesh (its morph targets become shapes).
+rig::Rig read_face(const fs::path& path) {
+  const std::string ext = extension_of(path);
+  if (ext == ".glb" || ext == ".gltf") return rig::read_rig(path);
+  rig::Rig r;
+  r.neutral = io::read_mesh(path);
+  r.shapes = std::move(r.neutral.targets);
+  r.neutral.targets.clear();
+  return r;
+}
+}  // namespace
+
+int run_average(const AverageArgs& a) {
+  if (a.faces.size() < 2) throw Error("average: give two or more faces");
+  if (a.texture_size < 16 || a.texture_size > 8192) throw Error("average: --texture-size must be 16 to 8192");
+  std::vector<Mesh> faces;
+  std::vector<std::string> names;
+  Progress progress("read", int(a.faces.size()), a.quiet);
+  for (const auto& p : a.faces) {
+    faces.push_back(read_face(p).neutral);
+    std::string name = p.stem().string();
+    for (const auto& other : names)
+      if (other == name) name = p.string();
+    names.push_back(name);
+    progress.update(int(faces.size()));
+  }
+  progress.done();
+  caricature::AverageOptions o;
+  o.with_scale = a.scale;
+  o.texture_size = a.texture_size;
+  const caricature::FaceAverage avg = caricature::average_faces(faces, names, o);
+  nlohmann::json extras;
+  extras["average"] = {{"of", names}, {"with_scale", a.scale}, {"deviations_mm", avg.deviations},
+                       {"note", "morph targets pc1.. are principal components, each one standard deviation"}};
+  io::write_glb(a.out, avg.mesh, extras);
+  std::vector<fs::path> written{a.out};
+  if (!a.report.empty()) {
+    write_file_atomically(a.report, avg.report.dump(1) + "\n");
+    written.push_back(a.report);
+  }
+  print_written(written);
+  return 0;
+}
+
+namespace {
+// The alignment an average was made with (facerig average records it), unless told.
+bool caricature_scale(const fs::path& average, const std::string& align) {
+  if (align == "rigid") return false;
+  if (align == "similarity") return true;
+  if (!align.empty()) throw Error("--align must be rigid or similarity, not \"" + align + "\"");
+  const auto extras = io::read_gltf_facerig_extras(average);
+  if (extras.contains("average") && extras["average"].contains("with_scale"))
+    return extras["average"]["with_scale"].get<bool>();
+  return true;
+}
+}  // namespace
+
+int run_caricature(const CaricatureArgs& a) {
+  rig::Rig face = read_face(a.face);
+  const Mesh average = io::read_mesh(a.average);  // its morph targets are the pc* components
+  caricature::CaricatureOptions o;
+  o.factor = a.factor;
+  o.pca = a.pca;
+  o.with_scale = caricature_scale(a.average, a.align);
+  try {
+    face.neutral.V = caricature::caricature(face.neutral, average, o);
+  } catch (const Error& e) {
+    throw file_error(a.face, e.what());
+  }
+  // A rig stays a rig: its shapes ride on the new neutral.
+  const std::string ext = extension_of(a.out);
+  if (ext == ".glb" && !face.shapes.empty()) {
+    face.metadata["caricature"] = {{"average", a.average.string()}, {"factor", a.factor}, {"pca", a.pca}};
+    rig::write_rig(a.out, face);
+    print_written({a.out});
+  } else {
+    print_written(io::write_mesh(a.out, face.neutral));
+  }
+  return 0;
+}
+
 int run_render(const RenderArgs& a) {
   const render::View view = render::parse_view(a.view);
   const int modes = int(!a.sheet.empty()) + int(!a.video.empty());
@@ -465,7 +549,24 @@ int run_render(const RenderArgs& a) {
     return 0;
   }
   Image im;
-  if (!a.sheet.empty()) {
+  if (a.sheet == "caricature") {
+    if (a.average.empty()) throw Error("render --sheet caricature: give the average face with --average AVG.glb");
+    render::SheetOptions so;
+    if (!a.size.empty()) std::tie(so.cell_width, so.cell_height) = render::parse_size(a.size);
+    so.view = view;
+    std::vector<double> factors;
+    for (const auto& f : split_trimmed(a.factors, ',')) {
+      double v = 0;
+      if (!parse_number(f, v)) throw Error("--factors \"" + a.factors + "\": '" + std::string(f) + "' is not a number");
+      factors.push_back(v);
+    }
+    const Mesh average = io::read_mesh(a.average);
+    try {
+      im = render::caricature_sheet(r.neutral, average, factors, caricature_scale(a.average, ""), a.pca, so);
+    } catch (const Error& e) {
+      throw file_error(a.in, e.what());
+    }
+  } else if (!a.sheet.empty()) {
     render::SheetOptions so;
     if (!a.size.empty()) std::tie(so.cell_width, so.cell_height) = render::parse_size(a.size);
     so.view = view;

@@ -73,9 +73,29 @@ struct AnimateArgs {
 };
 int run_animate(const AnimateArgs& args);
 
+struct AverageArgs {
+  std::vector<std::filesystem::path> faces;
+  std::filesystem::path out, report;
+  bool scale = false;
+  int texture_size = 1024;
+  bool quiet = false;
+};
+int run_average(const AverageArgs& args);
+
+struct CaricatureArgs {
+  std::filesystem::path face, average, out;
+  double factor = 1.5;
+  bool pca = false;
+  std::string align;  // "", "rigid" or "similarity"
+  bool quiet = false;
+};
+int run_caricature(const CaricatureArgs& args);
+
 struct RenderArgs {
   std::filesystem::path in, out, video, audio;
-  std::string weights, view = "front", size, sheet, shapes;
+  std::string weights, view = "front", size, sheet, shapes, factors = "0.5,1,1.5";
+  std::filesystem::path average;
+  bool pca = false;
   double fps = 30;
   double vector_scale = 1;
   bool quiet = false;

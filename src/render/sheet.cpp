@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "caricature/caricature.h"
 #include "render/canvas.h"
 
 namespace facerig::render {
@@ -164,6 +165,54 @@ Image figure_sheet(const rig::Rig& rig, SheetKind kind, const SheetOptions& o) {
     const std::string u = "|M| in " + units + " (colours saturate at the largest 99th percentile, " +
                           format("%.1f", top) + ")";
     draw_text(sheet, bx, by - int(label * 0.25f), u, label * 0.75f, kInk);
+  }
+  return sheet;
+}
+
+Image caricature_sheet(const Mesh& face, const Mesh& average, const std::vector<double>& factors, bool with_scale,
+                       bool pca, const SheetOptions& o) {
+  if (factors.empty()) throw Error("sheet: no factors to show");
+  const int cw = o.cell_width, ch = o.cell_height;
+  if (cw < 16 || ch < 16 || cw > 4096 || ch > 4096) throw Error("sheet: cells must be 16 to 4096 pixels a side");
+  std::vector<std::vector<Eigen::MatrixXd>> rows;
+  std::vector<std::string> row_names;
+  for (int r = 0; r < (pca ? 2 : 1); ++r) {
+    caricature::CaricatureOptions co;
+    co.with_scale = with_scale;
+    co.pca = r == 1;
+    rows.emplace_back();
+    for (double f : factors) {
+      co.factor = f;
+      rows.back().push_back(caricature::caricature(face, average, co));
+    }
+    row_names.push_back(r == 0 ? "vertices" : "components");
+  }
+  Eigen::Matrix<double, 2, 3> box = bounds(face.V);
+  for (const auto& row : rows)
+    for (const auto& V : row) {
+      const auto b = bounds(V);
+      box.row(0) = box.row(0).cwiseMin(b.row(0));
+      box.row(1) = box.row(1).cwiseMax(b.row(1));
+    }
+  Renderer r(cw, ch);
+  r.set_mesh(face);
+  const Camera cam = frame_camera(box, o.view, double(cw) / double(ch));
+  const float label = std::max(12.0f, float(ch) * 0.07f);
+  const int pad = int(label * 0.6f), title_h = int(label * 1.8f), head = title_h + int(label * 2.6f);
+  const int left = pca ? pad + text_width("components", label) + pad : pad;
+  const int W = left + cw * int(factors.size()) + pad, H = head + ch * int(rows.size()) + pad;
+  Image sheet = blank_image(W, H);
+  draw_text(sheet, pad, int(label * 1.3f), o.title.empty() ? "Anti-caricature, original and caricature" : o.title, label, kInk);
+  for (std::size_t j = 0; j < factors.size(); ++j) {
+    const std::string kind = factors[j] < 1 ? "anti-caricature" : factors[j] > 1 ? "caricature" : "original";
+    const std::string f = format("F = %.2g", factors[j]);
+    const int x = left + int(j) * cw;
+    draw_text(sheet, x + (cw - text_width(kind, label)) / 2, head - int(label * 1.5f), kind, label, kInk);
+    draw_text(sheet, x + (cw - text_width(f, label * 0.8f)) / 2, head - int(label * 0.4f), f, label * 0.8f, kInk);
+  }
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (pca) draw_text(sheet, pad, head + int(i) * ch + ch / 2, row_names[i], label, kInk);
+    for (std::size_t j = 0; j < factors.size(); ++j) paste(sheet, r.draw(cam, rows[i][j]), left + int(j) * cw, head + int(i) * ch);
   }
   return sheet;
 }

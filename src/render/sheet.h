@@ -33,4 +33,11 @@ struct SheetOptions {
 /// shape it lacks.
 Image figure_sheet(const rig::Rig& rig, SheetKind kind, const SheetOptions& options = {});
 
+/// The paper's Figure 8: `face` pushed from or pulled towards `average` at each factor (a
+/// column each, labelled anti-caricature / original / caricature), and with `pca` a second
+/// row exaggerated in the average's principal components. `with_scale` as in
+/// caricature::CaricatureOptions. Uses the cell size and view of `options`.
+Image caricature_sheet(const Mesh& face, const Mesh& average, const std::vector<double>& factors, bool with_scale,
+                       bool pca, const SheetOptions& options = {});
+
 }  // namespace facerig::render

@@ -2,16 +2,10 @@
 
 #include <map>
 
-#include "align/rigid.h"
+#include "align/generalised_procrustes.h"
 #include "core/error.h"
 
 namespace facerig::rig {
-
-namespace {
-double centroid_size(const Eigen::MatrixXd& V) {
-  return std::sqrt((V.rowwise() - V.colwise().mean()).rowwise().squaredNorm().mean());
-}
-}  // namespace
 
 AverageResult average_rigs(const std::vector<Rig>& rigs, const std::vector<std::string>& names) {
   if (rigs.empty()) throw Error("average: no rigs given");
@@ -19,7 +13,6 @@ AverageResult average_rigs(const std::vector<Rig>& rigs, const std::vector<std::
   const Eigen::Index n = rigs.front().neutral.V.rows();
   std::vector<Eigen::MatrixXd> P(rigs.size());
   std::vector<std::vector<MorphTarget>> shapes(rigs.size());
-  double mean_size = 0;
   for (std::size_t i = 0; i < rigs.size(); ++i) {
     const Rig& r = rigs[i];
     if (r.neutral.V.rows() != n || r.neutral.F.rows() != rigs.front().neutral.F.rows())
@@ -29,24 +22,11 @@ AverageResult average_rigs(const std::vector<Rig>& rigs, const std::vector<std::
     const double to_mm = r.neutral.units.empty() ? 1.0 : metres_per_unit(r.neutral.units) * 1000.0;
     P[i] = r.neutral.V * to_mm;
     for (const auto& s : r.shapes) shapes[i].push_back({s.name, s.D * to_mm});
-    mean_size += centroid_size(P[i]) / double(rigs.size());
   }
-  // Generalised Procrustes: align all to the current mean, re-estimate it, keep its size.
-  std::vector<align::RigidTransform> T(rigs.size());
-  Eigen::MatrixXd mean = P.front();
-  for (int round = 0; round < 10; ++round) {
-    Eigen::MatrixXd next = Eigen::MatrixXd::Zero(n, 3);
-    for (std::size_t i = 0; i < rigs.size(); ++i) {
-      T[i] = align::weighted_procrustes(P[i], mean, {}, true);
-      next += T[i].apply(P[i]) / double(rigs.size());
-    }
-    const Eigen::RowVector3d c = next.colwise().mean();
-    next = ((next.rowwise() - c) * (mean_size / centroid_size(next))).rowwise() + c;
-    const double change = (next - mean).rowwise().norm().maxCoeff();
-    mean = next;
-    if (change < 1e-9 * mean_size) break;
-  }
-  for (std::size_t i = 0; i < rigs.size(); ++i) T[i] = align::weighted_procrustes(P[i], mean, {}, true);
+  // Generalised Procrustes with scale: every person at the mean size, in the first's frame.
+  const align::GeneralisedProcrustes gpa = align::generalised_procrustes(P, /*with_scale=*/true);
+  const std::vector<align::RigidTransform>& T = gpa.transforms;
+  const Eigen::MatrixXd& mean = gpa.mean;
 
   AverageResult out;
   out.rig.neutral = rigs.front().neutral;

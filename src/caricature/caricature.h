@@ -1,0 +1,27 @@
+// Caricatures and anti-caricatures: a face pushed away from, or pulled towards, the average.
+#pragma once
+#include <vector>
+
+#include "align/rigid.h"
+#include "core/mesh.h"
+
+namespace facerig::caricature {
+
+struct CaricatureOptions {
+  double factor = 1.5;     // F > 1 caricature, 0 < F < 1 anti-caricature, 1 the face itself
+  bool with_scale = true;  // align the face to the average with a uniform scale (shape, not size)
+  /// Exaggerate in the average's principal components instead (its morph targets "pc*",
+  /// each one standard deviation): component i of P - A is scaled by 1 + (F-1) s/s_i, s the
+  /// mean deviation, so a component exaggerates by how unusual it is for the set rather than
+  /// by how large it is; what the components do not span stays as it is.
+  bool pca = false;
+};
+
+/// P' = A + F (P - A), computed with P aligned onto the average A (rigid, and scaled with
+/// `with_scale`) and mapped back, so P' lies in the face's own frame and size: F = 1 gives P,
+/// F = 0 the average where the face is, and |P' - A| = F |P - A| vertex by vertex. V of
+/// `face` is #V by 3 in its own units; `average` in mm (as facerig average writes it). Throws
+/// for different vertex counts, a non-finite or negative factor, or `pca` without components.
+Eigen::MatrixXd caricature(const Mesh& face, const Mesh& average, const CaricatureOptions& options);
+
+}  // namespace facerig::caricature

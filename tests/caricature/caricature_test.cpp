@@ -1,0 +1,144 @@
+// Average faces and caricatures: F = 1 gives the face, F = 0 the average, distances to the
+// average scale by F; averaging one face returns it; mismatched topologies are refused.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <map>
+
+#include "caricature/average.h"
+#include "caricature/caricature.h"
+#include "io/gltf.h"
+#include "io/mesh_io.h"
+#include "render/sheet.h"
+#include "rig/build.h"
+#include "rig/rig.h"
+#include "sample/sample_face.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace facerig;
+using facerig::test::error_of;
+
+namespace {
+const rig::Rig& person(unsigned seed) {
+  static std::map<unsigned, rig::Rig> rigs;
+  if (!rigs.count(seed)) {
+    fs::path dir = seed == 1 ? test::sample_subject() : test::scratch("caricature_person" + std::to_string(seed));
+    if (seed != 1) {
+      sample::SampleOptions o;
+      o.seed = seed;
+      sample::write_sample_subject(dir, o);
+    }
+    rigs[seed] = rig::build_rig(io::read_subject(dir)).rig;
+  }
+  return rigs[seed];
+}
+double worst(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).rowwise().norm().maxCoeff(); }
+Mesh moved(const Mesh& m) {  // the same face turned 20 degrees and moved: alignment must undo it
+  Mesh out = m;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.35, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  out.V = (m.V * R.transpose()).rowwise() + Eigen::RowVector3d(12, -30, 5);
+  return out;
+}
+}  // namespace
+
+TEST(Caricature, AveragingOneFaceReturnsIt) {
+  const Mesh& face = person(1).neutral;
+  const auto avg = caricature::average_faces({face}, {"one"});
+  EXPECT_LT(worst(avg.mesh.V, face.V), 1e-9);
+  EXPECT_TRUE(avg.deviations.empty());
+  EXPECT_EQ(avg.mesh.F, face.F);
+}
+
+TEST(Caricature, AverageOfAFaceAndItsMovedCopyIsTheFaceWithItsTexture) {
+  const Mesh& face = person(1).neutral;
+  caricature::AverageOptions o;
+  o.texture_size = 256;
+  const auto avg = caricature::average_faces({face, moved(face)}, {"a", "b"}, o);
+  EXPECT_LT(worst(avg.mesh.V, face.V), 1e-6);  // the copy aligns back exactly
+  EXPECT_EQ(avg.report["textured_faces"], 2);
+  ASSERT_FALSE(avg.mesh.texture.empty());
+  // The mean texture is the face's own colours: skin, not the grey of uncovered texels.
+  const auto* centre = avg.mesh.texture.at(128, 128);
+  EXPECT_GT(int(centre[0]), int(centre[2]) + 20) << int(centre[0]) << " " << int(centre[2]);
+}
+
+TEST(Caricature, FactorOneIsTheFaceZeroTheAverageAndDistancesScale) {
+  const Mesh& a = person(1).neutral;
+  const Mesh& b = person(2).neutral;
+  const Mesh c = person(3).neutral;
+  const auto avg = caricature::average_faces({a, b, c}, {"s1", "s2", "s3"});
+  ASSERT_EQ(avg.deviations.size(), 2u);  // three faces: two components
+  const Mesh face = moved(b);            // in its own frame
+  for (bool scale : {false, true}) {
+    caricature::CaricatureOptions o;
+    o.with_scale = scale;
+    o.factor = 1;
+    EXPECT_LT(worst(caricature::caricature(face, avg.mesh, o), face.V), 1e-6);
+    o.factor = 0;
+    const Eigen::MatrixXd at_face = caricature::caricature(face, avg.mesh, o);
+    // F = 0: the average itself, only moved (and scaled) onto the face.
+    const auto T = align::weighted_procrustes(at_face, avg.mesh.V, {}, true);
+    EXPECT_LT(worst(T.apply(at_face), avg.mesh.V), 1e-6);
+    for (double f : {0.5, 1.8}) {
+      o.factor = f;
+      const Eigen::MatrixXd out = caricature::caricature(face, avg.mesh, o);
+      const Eigen::VectorXd before = (face.V - at_face).rowwise().norm(), after = (out - at_face).rowwise().norm();
+      EXPECT_LT((after - f * before).cwiseAbs().maxCoeff(), 1e-6) << f;
+    }
+    o.pca = true;
+    o.factor = 1;
+    EXPECT_LT(worst(caricature::caricature(face, avg.mesh, o), face.V), 1e-6);
+    o.factor = 1.5;
+    EXPECT_GT(worst(caricature::caricature(face, avg.mesh, o), face.V), 0.5);
+  }
+}
+
+TEST(Caricature, MismatchedTopologiesAndBadFactorsAreClearErrors) {
+  const Mesh& a = person(1).neutral;
+  const Mesh grid = test::grid_mesh();
+  const auto e = error_of([&] { caricature::average_faces({a, grid}, {"s1", "grid"}); });
+  EXPECT_NE(e.find("grid"), std::string::npos) << e;
+  EXPECT_NE(e.find("correspondence"), std::string::npos) << e;
+  EXPECT_NE(error_of([&] { caricature::caricature(grid, a, {}); }).find("vertices"), std::string::npos);
+  caricature::CaricatureOptions bad;
+  bad.factor = -1;
+  EXPECT_NE(error_of([&] { caricature::caricature(a, a, bad); }).find("factor"), std::string::npos);
+  bad.factor = 2;
+  bad.pca = true;
+  EXPECT_NE(error_of([&] { caricature::caricature(a, a, bad); }).find("principal components"), std::string::npos);
+}
+
+TEST(CaricatureCli, AverageThenCaricatureKeepsTheRigAndDrawsTheSheet) {
+  const fs::path dir = test::scratch("caricature_cli");
+  rig::write_rig(dir / "s1.glb", person(1));
+  rig::write_rig(dir / "s2.glb", person(2));
+  io::write_mesh(dir / "s3.ply", person(3).neutral);
+  auto q = [&](const std::string& f) { return std::string("'").append((dir / f).string()).append("'"); };
+  auto r = test::run_cli("average " + q("s1.glb") + " " + q("s2.glb") + " " + q("s3.ply") + " --texture-size 128 -o " +
+                         q("avg.glb") + " --report " + q("avg.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Mesh avg = io::read_mesh(dir / "avg.glb");
+  EXPECT_EQ(avg.V.rows(), 9648);
+  EXPECT_EQ(avg.targets.size(), 2u);  // pc1, pc2
+  r = test::run_cli("caricature " + q("s2.glb") + " --average " + q("avg.glb") + " --factor 1.6 -o " + q("car.glb"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const rig::Rig car = rig::read_rig(dir / "car.glb");
+  EXPECT_EQ(car.shapes.size(), person(2).shapes.size());  // a rig stays a rig
+  EXPECT_GT(worst(car.neutral.V, person(2).neutral.V), 0.5);
+  r = test::run_cli("render " + q("s2.glb") + " --sheet caricature --average " + q("avg.glb") +
+                    " --pca --size 100x120 -o " + q("sheet.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Image sheet = read_image(dir / "sheet.png");
+  EXPECT_GT(sheet.width, 300);   // three columns of 100
+  EXPECT_GT(sheet.height, 240);  // two rows of 120
+  // A mesh of another topology is refused, naming it; nothing is written.
+  io::write_mesh(dir / "grid.ply", test::grid_mesh());
+  r = test::run_cli("caricature " + q("grid.ply") + " --average " + q("avg.glb") + " -o " + q("bad.glb"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("grid.ply"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad.glb"));
+  r = test::run_cli("average " + q("s1.glb") + " " + q("grid.ply") + " -o " + q("bad.glb"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("grid"), std::string::npos) << r.output;
+}
