@@ -466,8 +466,8 @@ int run_average(const AverageArgs& a) {
   o.texture_size = a.texture_size;
   const caricature::FaceAverage avg = caricature::average_faces(faces, names, o);
   nlohmann::json extras;
-  extras["average"] = {{"of", names}, {"with_scale", a.scale}, {"deviations_mm", avg.deviations},
-                       {"note", "morph targets pc1.. are principal components, each one standard deviation"}};
+  extras["average"] = {{"of", names}, {"with_scale", a.scale}, {"component_rms_mm", avg.deviations},
+                       {"note", "morph targets pc1.. are principal components, each one standard deviation; component_rms_mm: its RMS displacement per vertex"}};
   io::write_glb(a.out, avg.mesh, extras);
   std::vector<fs::path> written{a.out};
   if (!a.report.empty()) {

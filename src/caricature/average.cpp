@@ -48,7 +48,7 @@ FaceAverage average_faces(const std::vector<Mesh>& faces, const std::vector<std:
       t.D.resize(n, 3);
       for (Eigen::Index v = 0; v < n; ++v) t.D.row(v) = sd * svd.matrixV().block(3 * v, m, 3, 1).transpose();
       out.mesh.targets.push_back(std::move(t));
-      out.deviations.push_back(sd);
+      out.deviations.push_back(sd / std::sqrt(double(n)));
     }
   }
 

@@ -21,7 +21,9 @@ struct FaceAverage {
   /// one morph target "pc1", "pc2", ... per principal component: a unit direction times its
   /// standard deviation (so weight 1 is one standard deviation).
   Mesh mesh;
-  std::vector<double> deviations;  // standard deviation of each component, mm
+  /// Standard deviation of each component as the RMS displacement per vertex, mm (the
+  /// component's morph target moves the vertices by that much, on average in the RMS sense).
+  std::vector<double> deviations;
   nlohmann::ordered_json report;   // per face: scale, rotation, RMS to the mean, texture used
 };
 
