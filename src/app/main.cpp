@@ -116,6 +116,16 @@ int main(int argc, char** argv) {
   ca->add_option("-o,--output", car.out, "Face or rig to write (.glb .obj .ply)")->required();
   ca->add_flag("--quiet", car.quiet, "No progress output");
 
+  TransferArgs tra;
+  auto* tr = app.add_subcommand("transfer", "Give another face a base rig's shapes from its neutral alone: deformation transfer or the paper's bounding-box scaling");
+  tr->add_option("base", tra.base, "Base rig (.glb)")->required();
+  tr->add_option("--to", tra.to, "The target: a neutral scan (with --landmarks), a mesh in template topology, or a rig (it keeps its shapes)")->required();
+  tr->add_option("--landmarks", tra.landmarks, "facerig-48 landmarks of a raw neutral scan given to --to");
+  tr->add_option("--method", tra.method, "deformation (Sumner & Popovic), bbox (the paper's eqs. 4-6) or none (zero shapes, a baseline)")->capture_default_str();
+  tr->add_option("-o,--output", tra.out, "Rig to write (.glb)")->required();
+  tr->add_option("--report", tra.report, "Write a JSON report (alignment, scales, times)");
+  tr->add_flag("--quiet", tra.quiet, "No progress output");
+
   RenderArgs rend;
   auto* re = app.add_subcommand("render", "Render a mesh, rig or animation offscreen: a picture, a figure sheet or a video with sound");
   re->add_option("input", rend.in, "Mesh (.obj .ply .glb) or rig / animation (.glb)")->required();
@@ -155,6 +165,7 @@ int main(int argc, char** argv) {
     if (*an) return run_animate(anim);
     if (*re) return run_render(rend);
     if (*av) return run_average(avg);
+    if (*tr) return run_transfer(tra);
     if (*ca) return run_caricature(car);
     if (*dm) return run_demo(demo);
   } catch (const facerig::Error& e) {

@@ -31,6 +31,7 @@
 #include "caricature/average.h"
 #include "caricature/caricature.h"
 #include "render/renderer.h"
+#include "transfer/transfer.h"
 #include "render/sheet.h"
 #include "render/video.h"
 #include "sample/sample_face.h"
@@ -512,6 +513,62 @@ int run_caricature(const CaricatureArgs& a) {
   } else {
     print_written(io::write_mesh(a.out, face.neutral));
   }
+  return 0;
+}
+
+int run_transfer(const TransferArgs& a) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const transfer::Method method = transfer::parse_method(a.method);
+  const rig::Rig base = rig::read_rig(a.base);
+  if (base.shapes.empty()) throw file_error(a.base, "has no shapes to transfer");
+  rig::Rig target;
+  nlohmann::ordered_json report;
+  const std::string ext = extension_of(a.to);
+  if (a.landmarks.empty()) {
+    // Already in template topology: a rig, or a mesh from correspond / reconstruct.
+    target = read_face(a.to);
+    if (target.neutral.V.rows() != base.neutral.V.rows() || target.neutral.F != base.neutral.F)
+      throw file_error(a.to, "is not in template topology (" + std::to_string(target.neutral.V.rows()) +
+                                 " vertices); give the scan's landmarks with --landmarks to put it into correspondence");
+    report["target"] = "template topology as given";
+  } else {
+    const Mesh scan = io::read_mesh(a.to);
+    const landmarks::Landmarks lm = landmarks::read_landmarks(a.landmarks);
+    correspond::CorrespondResult c = correspond::correspond(scan, lm, {}, a.to.string());
+    target.neutral = std::move(c.mesh);
+    target.neutral.units = scan.units;
+    report["target"] = "corresponded from the scan";
+    report["correspondence"] = report_json(c);
+  }
+  if (target.neutral.units.empty()) target.neutral.units = base.neutral.units;
+  transfer::TransferResult t;
+  try {
+    t = transfer::transfer_shapes(base, target.neutral, method);
+  } catch (const Error& e) {
+    throw file_error(a.to, e.what());
+  }
+  // A rig keeps its own shapes and gains the base's others.
+  int kept = 0;
+  for (auto& s : t.shapes) {
+    if (target.find(s.name)) {
+      ++kept;
+      continue;
+    }
+    target.shapes.push_back(std::move(s));
+  }
+  target.metadata["convention"] = "facerig-48";
+  target.metadata["transfer"] = {{"base", a.base.string()}, {"method", a.method}, {"target", a.to.string()}};
+  rig::write_rig(a.out, target);
+  std::vector<fs::path> written{a.out};
+  report["transfer"] = t.report;
+  report["own_shapes_kept"] = kept;
+  report["ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  if (!a.report.empty()) {
+    write_file_atomically(a.report, report.dump(1) + "\n");
+    written.push_back(a.report);
+  }
+  print_written(written);
   return 0;
 }
 

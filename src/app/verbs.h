@@ -91,6 +91,13 @@ struct CaricatureArgs {
 };
 int run_caricature(const CaricatureArgs& args);
 
+struct TransferArgs {
+  std::filesystem::path base, to, landmarks, out, report;
+  std::string method = "deformation";
+  bool quiet = false;
+};
+int run_transfer(const TransferArgs& args);
+
 struct RenderArgs {
   std::filesystem::path in, out, video, audio;
   std::string weights, view = "front", size, sheet, shapes, factors = "0.5,1,1.5";

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Transfers each sim-dev subject's rig onto every other subject's neutral scan (its landmarks,
+# correspondence from scratch) with each method, and scores the result against that person's
+# true expressions (../shared/tools/eval/eval_rig.py; "none" = the neutral, doing nothing).
+# Usage: tools/eval-transfer-sim-dev.sh [OUT_DIR]   (rigs from tools/eval-rig-sim-dev.sh are reused)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SHARED=../shared
+OUT=${1:-build/eval-transfer-sim-dev}
+[ -d "$SHARED/data/sim-dev" ] || { echo "skipped: $SHARED/data/sim-dev not found"; exit 0; }
+PY=/usr/bin/python3
+mkdir -p "$OUT"
+subjects=(ict-s001 ict-s002 sfm-s001)
+for s in "${subjects[@]}"; do
+  [ -f "$OUT/$s.glb" ] || build/facerig build --quiet "$SHARED/data/sim-dev/$s" -o "$OUT/$s.glb" >/dev/null
+done
+for base in "${subjects[@]}"; do
+  for target in "${subjects[@]}"; do
+    [ "$base" = "$target" ] && continue
+    d="$SHARED/data/sim-dev/$target"
+    for m in none bbox deformation; do
+      r="$OUT/$base-to-$target.$m"
+      build/facerig transfer --quiet "$OUT/$base.glb" --to "$d/neutral.ply" --landmarks "$d/neutral.landmarks.json" \
+        --method $m -o "$r.glb" --report "$r.report.json" >/dev/null
+      build/facerig convert --quiet "$r.glb" --units m -o "$r.mm.glb" >/dev/null  # eval_rig reads raw metres as mm
+      $PY "$SHARED/tools/eval/eval_rig.py" "$d" "$r.mm.glb" > "$r.eval.json"
+    done
+  done
+done
+$PY - "$OUT" "${subjects[@]}" <<'PY'
+import json, sys
+out, subs = sys.argv[1], sys.argv[2:]
+tot = {}
+for b in subs:
+    for t in subs:
+        if b == t: continue
+        print(f"{b} -> {t}   error mean / p95 mm per method (true size mean)")
+        ev = {m: json.load(open(f"{out}/{b}-to-{t}.{m}.eval.json"))["shapes"] for m in ("none", "bbox", "deformation")}
+        for e in ev["none"]:
+            row = "  ".join(f"{m} {ev[m][e]['error']['mean']:5.2f} / {ev[m][e]['error']['p95']:5.2f}" for m in ev)
+            print(f"  {e:9s} {row}   ({ev['none'][e]['true_size']['mean']:.2f})")
+            for m in ev: tot.setdefault(m, []).append(ev[m][e]["error"]["mean"])
+print("average over all pairs and expressions: " + ", ".join(f"{m} {sum(v)/len(v):.3f} mm" for m, v in tot.items()))
+PY
