@@ -2,7 +2,9 @@
 # Transfers each sim-dev subject's rig onto every other subject's neutral scan (its landmarks,
 # correspondence from scratch) with each method, and scores the result against that person's
 # true expressions (../shared/tools/eval/eval_rig.py; "none" = the neutral, doing nothing).
-# Usage: tools/eval-transfer-sim-dev.sh [OUT_DIR]   (rigs from tools/eval-rig-sim-dev.sh are reused)
+# Usage: tools/eval-transfer-sim-dev.sh [OUT_DIR] [BASE:TARGET ...]
+#   default pairs: every subject onto every other (6 pairs, 18 scorings of ~1.5 min each);
+#   results already in OUT_DIR are kept.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SHARED=../shared
@@ -11,29 +13,34 @@ OUT=${1:-build/eval-transfer-sim-dev}
 PY=/usr/bin/python3
 mkdir -p "$OUT"
 subjects=(ict-s001 ict-s002 sfm-s001)
+shift || true
+pairs=("$@")
+if ((${#pairs[@]} == 0)); then
+  for b in "${subjects[@]}"; do for t in "${subjects[@]}"; do [ "$b" != "$t" ] && pairs+=("$b:$t"); done; done
+fi
 for s in "${subjects[@]}"; do
   [ -f "$OUT/$s.glb" ] || build/facerig build --quiet "$SHARED/data/sim-dev/$s" -o "$OUT/$s.glb" >/dev/null
 done
-for base in "${subjects[@]}"; do
-  for target in "${subjects[@]}"; do
-    [ "$base" = "$target" ] && continue
+for pair in "${pairs[@]}"; do
+  base=${pair%%:*} target=${pair##*:}
+  {
     d="$SHARED/data/sim-dev/$target"
     for m in none bbox deformation; do
       r="$OUT/$base-to-$target.$m"
+      [ -f "$r.eval.json" ] && continue
       build/facerig transfer --quiet "$OUT/$base.glb" --to "$d/neutral.ply" --landmarks "$d/neutral.landmarks.json" \
         --method $m -o "$r.glb" --report "$r.report.json" >/dev/null
       build/facerig convert --quiet "$r.glb" --units m -o "$r.mm.glb" >/dev/null  # eval_rig reads raw metres as mm
-      $PY "$SHARED/tools/eval/eval_rig.py" "$d" "$r.mm.glb" > "$r.eval.json"
+      $PY "$SHARED/tools/eval/eval_rig.py" "$d" "$r.mm.glb" > "$r.eval.json.tmp" && mv "$r.eval.json.tmp" "$r.eval.json"
     done
-  done
+  }
 done
-$PY - "$OUT" "${subjects[@]}" <<'PY'
+$PY - "$OUT" "${pairs[@]}" <<'PY'
 import json, sys
-out, subs = sys.argv[1], sys.argv[2:]
+out, pairs = sys.argv[1], sys.argv[2:]
 tot = {}
-for b in subs:
-    for t in subs:
-        if b == t: continue
+for p in pairs:
+        b, t = p.split(":")
         print(f"{b} -> {t}   error mean / p95 mm per method (true size mean)")
         ev = {m: json.load(open(f"{out}/{b}-to-{t}.{m}.eval.json"))["shapes"] for m in ("none", "bbox", "deformation")}
         for e in ev["none"]:

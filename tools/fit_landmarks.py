@@ -1,7 +1,7 @@
 """Proposes facerig-48 landmark vertices on a face mesh by fitting a face whose landmarks are known.
 
 usage: fit_landmarks.py SOURCE_MESH SOURCE_LANDMARKS.json TARGET_MESH OUT.json [--preview OUT.png]
-                        [--fix name=vertex,...]
+                        [--fix name=vertex,...] [--landmarks OUT.landmarks.json]
 
 SOURCE_LANDMARKS.json has "landmark_vertices" (name: vertex id on SOURCE_MESH), as
 ../shared/data/ict/facerig48.json does. Both meshes must face +z with +y up (facerig convert
@@ -10,7 +10,9 @@ by a trimmed similarity ICP (every target point pulls to its closest source poin
 head as source fits a face-only target), started from the nose tips (the frontmost points).
 Each landmark then goes to the target vertex nearest its fitted position. --fix overrides
 some by hand after looking at the preview (a front and a side view with the points numbered).
-Writes {"landmark_vertices": {...}} in the template's order, and prints the fit residual.
+Writes {"landmark_vertices": {...}} in the template's order, and prints the fit residual;
+--landmarks also writes a facerig-48 landmark file (those vertices' positions) for commands
+that take one (facerig correspond, facerig transfer).
 """
 import json, os, sys
 import numpy as np
@@ -34,7 +36,9 @@ def similarity(P, Q):
 
 def main():
     args = sys.argv[1:]
-    preview = fix = None
+    preview = fix = lm_out = None
+    if "--landmarks" in args:
+        i = args.index("--landmarks"); lm_out = args[i + 1]; del args[i:i + 2]
     if "--preview" in args:
         i = args.index("--preview"); preview = args[i + 1]; del args[i:i + 2]
     if "--fix" in args:
@@ -75,6 +79,9 @@ def main():
     print("landmark to its nearest target vertex (distance):",
           ", ".join(f"{n} {np.linalg.norm(T[result[n]] - f):.1f}" for n, f in zip(NAMES, fitted)))
     json.dump({"landmark_vertices": result}, open(out, "w"), indent=1)
+    if lm_out:
+        json.dump({"convention": "facerig-48",
+                   "landmarks": {n: [float(c) for c in T[result[n]]] for n in NAMES}}, open(lm_out, "w"), indent=1)
     if preview:
         import matplotlib; matplotlib.use("Agg"); import matplotlib.pyplot as plt
         n = np.cross(T[TF[:, 1]] - T[TF[:, 0]], T[TF[:, 2]] - T[TF[:, 0]])

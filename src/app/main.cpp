@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   cv->add_option("--axes", conv.axes,
                  "Re-orient: the new x,y,z as signed old axes, a rotation, e.g. --axes=-y,-x,-z "
                  "(write it with '=' when it starts with '-')");
+  cv->add_option("--scale", conv.scale, "Multiply every coordinate (after --axes, before --translate), e.g. to give a scan in arbitrary units millimetres");
   cv->add_option("--translate", conv.translate, "Add X,Y,Z to every vertex (after --axes), e.g. --translate=0,0,-1200");
   cv->add_flag("--ascii", conv.ascii, "PLY output in ASCII");
   bool conv_quiet = false;
@@ -122,6 +123,7 @@ int main(int argc, char** argv) {
   tr->add_option("--to", tra.to, "The target: a neutral scan (with --landmarks), a mesh in template topology, or a rig (it keeps its shapes)")->required();
   tr->add_option("--landmarks", tra.landmarks, "facerig-48 landmarks of a raw neutral scan given to --to");
   tr->add_option("--method", tra.method, "deformation (Sumner & Popovic), bbox (the paper's eqs. 4-6) or none (zero shapes, a baseline)")->capture_default_str();
+  tr->add_option("--units", tra.units, "Units of the --to mesh (mm cm dm m) when its file does not say; default: the base's");
   tr->add_option("-o,--output", tra.out, "Rig to write (.glb)")->required();
   tr->add_option("--report", tra.report, "Write a JSON report (alignment, scales, times)");
   tr->add_flag("--quiet", tra.quiet, "No progress output");

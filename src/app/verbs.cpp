@@ -149,6 +149,11 @@ int run_convert(const ConvertArgs& a) {
     mesh.V = mesh.V * A.transpose();
     for (auto& t : mesh.targets) t.D = t.D * A.transpose();
   }
+  if (a.scale != 1) {
+    if (!(a.scale > 0) || !std::isfinite(a.scale)) throw Error("--scale must be a positive number");
+    mesh.V *= a.scale;
+    for (auto& t : mesh.targets) t.D *= a.scale;
+  }
   if (!a.translate.empty()) mesh.V.rowwise() += parse_vector3(a.translate, "--translate");
   io::WriteOptions wo;
   wo.ply_ascii = a.ascii;
@@ -540,6 +545,10 @@ int run_transfer(const TransferArgs& a) {
     target.neutral.units = scan.units;
     report["target"] = "corresponded from the scan";
     report["correspondence"] = report_json(c);
+  }
+  if (!a.units.empty()) {
+    metres_per_unit(a.units);  // validates
+    target.neutral.units = a.units;
   }
   if (target.neutral.units.empty()) target.neutral.units = base.neutral.units;
   transfer::TransferResult t;

@@ -30,6 +30,7 @@ struct ConvertArgs {
   std::string gltf_mesh, morph_target, units;
   std::string axes;       // "-y,-x,-z": new x, y, z from old axes (a rotation)
   std::string translate;  // "X,Y,Z" added after the axes
+  double scale = 1;       // multiplies every coordinate (after the axes, before the move)
   bool ascii = false;
 };
 int run_convert(const ConvertArgs& args);
@@ -94,6 +95,7 @@ int run_caricature(const CaricatureArgs& args);
 struct TransferArgs {
   std::filesystem::path base, to, landmarks, out, report;
   std::string method = "deformation";
+  std::string units;  // of the --to mesh when its file does not say
   bool quiet = false;
 };
 int run_transfer(const TransferArgs& args);

@@ -1,0 +1,64 @@
+// Transfer of a rig's shapes (the sample: 6 expressions) onto a new 60k-vertex neutral scan,
+// per method: correspondence of the scan plus the transfer itself, and the transfer alone.
+// Run: build/bench/transfer_bench
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "correspond/correspond.h"
+#include "io/subject.h"
+#include "rig/build.h"
+#include "sample/sample_face.h"
+#include "transfer/transfer.h"
+
+namespace fs = std::filesystem;
+using namespace facerig;
+
+namespace {
+
+struct Data {
+  rig::Rig base;
+  io::Capture target;  // another person's raw neutral scan
+};
+
+const Data& data() {
+  static const Data d = [] {
+    const fs::path a = fs::temp_directory_path() / "facerig-correspond-bench";
+    if (!fs::exists(a / "subject.json")) sample::write_sample_subject(a);
+    const fs::path b = fs::temp_directory_path() / "facerig-transfer-bench-s2";
+    if (!fs::exists(b / "subject.json")) {
+      sample::SampleOptions o;
+      o.seed = 2;
+      sample::write_sample_subject(b, o);
+    }
+    const io::Subject t = io::read_subject(b);
+    return Data{rig::build_rig(io::read_subject(a)).rig, io::load_capture(t, *t.find("neutral"))};
+  }();
+  return d;
+}
+
+void BM_TransferScan(benchmark::State& state) {
+  const Data& d = data();
+  const auto method = transfer::Method(state.range(0));
+  for (auto _ : state) {
+    const auto c = correspond::correspond(d.target.mesh, d.target.landmarks, {}, "bench");
+    benchmark::DoNotOptimize(transfer::transfer_shapes(d.base, c.mesh, method).shapes.data());
+  }
+  state.SetLabel(method == transfer::Method::bbox ? "bbox" : "deformation");
+  state.counters["scan_vertices"] = double(d.target.mesh.V.rows());
+  state.counters["shapes"] = double(d.base.shapes.size());
+}
+
+void BM_TransferOnly(benchmark::State& state) {
+  const Data& d = data();
+  const auto method = transfer::Method(state.range(0));
+  const auto c = correspond::correspond(d.target.mesh, d.target.landmarks, {}, "bench");
+  for (auto _ : state) benchmark::DoNotOptimize(transfer::transfer_shapes(d.base, c.mesh, method).shapes.data());
+  state.SetLabel(method == transfer::Method::bbox ? "bbox" : "deformation");
+}
+
+}  // namespace
+
+BENCHMARK(BM_TransferScan)->Arg(int(transfer::Method::bbox))->Arg(int(transfer::Method::deformation))->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TransferOnly)->Arg(int(transfer::Method::bbox))->Arg(int(transfer::Method::deformation))->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
