@@ -119,6 +119,9 @@ TEST(Cli, ConvertReorientsAndMovesAndRefusesMirrors) {
     EXPECT_DOUBLE_EQ(m.V(i, 2), -grid.V(i, 2) + 3);
   }
   EXPECT_EQ(m.F, grid.F);  // a rotation keeps the winding
+  ASSERT_EQ(test::run_cli("convert " + q(dir / "grid.ply") + " --scale 2.5 -o " + q(dir / "big.ply")).exit_code, 0);
+  EXPECT_LT((io::read_mesh(dir / "big.ply").V - 2.5 * grid.V).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NE(test::run_cli("convert " + q(dir / "grid.ply") + " --scale -1 -o " + q(dir / "bad.ply")).exit_code, 0);
   const auto mirror = test::run_cli("convert " + q(dir / "grid.ply") + " --axes=-x,y,z -o " + q(dir / "bad.ply"));
   EXPECT_NE(mirror.exit_code, 0);
   EXPECT_NE(mirror.output.find("mirrors"), std::string::npos) << mirror.output;
