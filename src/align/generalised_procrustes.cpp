@@ -7,7 +7,8 @@
 namespace facerig::align {
 
 double centroid_size(const Eigen::MatrixXd& V) {
-  return std::sqrt((V.rowwise() - V.colwise().mean()).rowwise().squaredNorm().mean());
+  const Eigen::RowVector3d c = V.colwise().mean();  // evaluated once, not per row
+  return std::sqrt((V.rowwise() - c).rowwise().squaredNorm().mean());
 }
 
 GeneralisedProcrustes generalised_procrustes(const std::vector<Eigen::MatrixXd>& shapes, bool with_scale,
