@@ -27,6 +27,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 # Offscreen OpenGL: libepoxy loads GL and EGL (Mesa's surfaceless platform here).
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+# Speech: espeak-ng's C API (synthesis and phoneme events).
+pkg_check_modules(ESPEAK REQUIRED IMPORTED_TARGET espeak-ng)
 
 set(FACERIG_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-missing-field-initializers)
 
@@ -39,13 +41,18 @@ set(FACERIG_TEMPLATE_JSON ${CMAKE_SOURCE_DIR}/data/template/facerig48-template.j
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FACERIG_TEMPLATE_JSON})
 file(READ ${FACERIG_TEMPLATE_JSON} FACERIG_TEMPLATE_TEXT)
 configure_file(${CMAKE_SOURCE_DIR}/cmake/template_data.h.in ${CMAKE_BINARY_DIR}/generated/template_data.h @ONLY)
+# The phoneme-to-viseme tables, compiled in likewise.
+set(FACERIG_VISEME_JSON ${CMAKE_SOURCE_DIR}/data/speech/visemes.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FACERIG_VISEME_JSON})
+file(READ ${FACERIG_VISEME_JSON} FACERIG_VISEME_TEXT)
+configure_file(${CMAKE_SOURCE_DIR}/cmake/viseme_table.h.in ${CMAKE_BINARY_DIR}/generated/viseme_table.h @ONLY)
 
 add_library(facerig STATIC ${FACERIG_LIB_SOURCES})
 target_include_directories(facerig PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(facerig PRIVATE ${FACERIG_WARNINGS})
 target_link_libraries(facerig PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog
   PRIVATE embree nanoflann::nanoflann TBB::tbb TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader_double PkgConfig::STB
-  PkgConfig::EPOXY)
+  PkgConfig::EPOXY PkgConfig::ESPEAK)
 set_target_properties(facerig PROPERTIES OUTPUT_NAME facerig POSITION_INDEPENDENT_CODE ON)
 target_compile_definitions(facerig PUBLIC FACERIG_VERSION="${PROJECT_VERSION}")
 

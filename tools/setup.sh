@@ -12,6 +12,8 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libtbb-dev
   # rendering: offscreen OpenGL through EGL (Mesa's software renderer), labels, video
   libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri fonts-dejavu-core ffmpeg
+  # speech: text to speech with phoneme events
+  libespeak-ng-dev espeak-ng-data
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # fuzzing (libFuzzer and the sanitizers)

@@ -128,6 +128,20 @@ int main(int argc, char** argv) {
   tr->add_option("--report", tra.report, "Write a JSON report (alignment, scales, times)");
   tr->add_flag("--quiet", tra.quiet, "No progress output");
 
+  SpeakArgs spk;
+  auto* sp = app.add_subcommand("speak", "Speak typed text: espeak-ng audio and phonemes, visemes with coarticulation, blinks and an expression; writes OUT.wav, OUT.visemes.json, OUT.glb (and OUT.mp4)");
+  sp->add_option("rig", spk.rig, "Rig (.glb) with viseme_* shapes, or any rig with --visemes")->required();
+  sp->add_option("text", spk.text, "The text, UTF-8");
+  sp->add_option("--text-file", spk.text_file, "Read the text from this UTF-8 file instead");
+  sp->add_option("--lang", spk.lang, "espeak-ng voice: en-us, pt-br, pt")->capture_default_str();
+  sp->add_option("--visemes", spk.visemes, "A viseme rig (viseme_* and eyes_closed shapes, template topology): its shapes are transferred onto the rig first");
+  sp->add_option("--expression", spk.expression, "Shapes held while speaking, e.g. joy=0.4");
+  sp->add_option("--seed", spk.seed, "Seed of the blink times")->capture_default_str();
+  sp->add_option("--fps", spk.fps, "Frames per second of the weight tracks")->capture_default_str();
+  sp->add_flag("--video", spk.video, "Also render OUT.mp4 with the sound");
+  sp->add_option("-o,--output", spk.out, "Output path without extension: OUT.wav, OUT.visemes.json, OUT.glb")->required();
+  sp->add_flag("--quiet", spk.quiet, "No progress output");
+
   RenderArgs rend;
   auto* re = app.add_subcommand("render", "Render a mesh, rig or animation offscreen: a picture, a figure sheet or a video with sound");
   re->add_option("input", rend.in, "Mesh (.obj .ply .glb) or rig / animation (.glb)")->required();
@@ -168,6 +182,7 @@ int main(int argc, char** argv) {
     if (*re) return run_render(rend);
     if (*av) return run_average(avg);
     if (*tr) return run_transfer(tra);
+    if (*sp) return run_speak(spk);
     if (*ca) return run_caricature(car);
     if (*dm) return run_demo(demo);
   } catch (const facerig::Error& e) {

@@ -100,6 +100,15 @@ struct TransferArgs {
 };
 int run_transfer(const TransferArgs& args);
 
+struct SpeakArgs {
+  std::filesystem::path rig, out, visemes, text_file;
+  std::string text, lang = "en-us", expression;
+  unsigned seed = 1;
+  double fps = 30;
+  bool video = false, quiet = false;
+};
+int run_speak(const SpeakArgs& args);
+
 struct RenderArgs {
   std::filesystem::path in, out, video, audio;
   std::string weights, view = "front", size, sheet, shapes, factors = "0.5,1,1.5";

@@ -1,0 +1,32 @@
+// Text to speech with espeak-ng's C API: the audio and the phonemes as they are spoken.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace facerig::speech {
+
+/// One phoneme event: espeak-ng's mnemonic ("p", "oU", "_:" for a pause) and when it starts.
+struct PhonemeEvent {
+  std::string phoneme;
+  double time = 0;  // seconds from the start of the audio
+};
+
+struct Speech {
+  std::vector<std::int16_t> samples;  // mono PCM
+  int sample_rate = 22050;
+  std::vector<PhonemeEvent> phonemes;  // in time order, all within the audio
+  std::string language;
+  double duration() const { return sample_rate > 0 ? double(samples.size()) / sample_rate : 0; }
+};
+
+/// Synthesises UTF-8 `text` in `language` (an espeak-ng voice: "en-us", "pt-br", "pt", ...).
+/// Throws facerig::Error for empty text, an unknown voice (naming it) or a synthesis failure.
+/// espeak-ng keeps global state: calls are serialised.
+Speech synthesise(const std::string& text, const std::string& language);
+
+/// Writes 16-bit mono PCM WAV, atomically.
+void write_wav(const std::filesystem::path& path, const Speech& speech);
+
+}  // namespace facerig::speech
