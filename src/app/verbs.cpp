@@ -895,6 +895,17 @@ int run_demo(const DemoArgs& a) {
       std::printf("   (no ffmpeg: the video is left out; tools/setup.sh installs it)\n");
     }
     std::printf("\n");
+
+    std::printf("8. the face speaks (espeak-ng phonemes -> visemes built in on the template, blinks, a light smile)\n");
+    SpeakArgs sa;
+    sa.rig = rig_path;
+    sa.text = "Hello! I am the sample face of facerig, and I can speak.";
+    sa.lang = "en-us";
+    sa.expression = "joy=0.3";
+    sa.video = std::system("ffmpeg -version >/dev/null 2>&1") == 0;
+    sa.quiet = a.quiet;
+    sa.out = a.out / "speech";
+    run_speak(sa);
   }
   std::printf("done: outputs in %s\n", a.out.string().c_str());
   return 0;

@@ -29,7 +29,12 @@ TEST(Demo, RunsEveryStageAndItsFilesReload) {
     for (std::size_t i = 0; i < im.pixels.size(); ++i) inked += im.pixels[i] < 200;
     EXPECT_GT(inked, im.pixels.size() / 20) << png;  // not blank
   }
+  // The face speaks: sound, timeline and animation (and the video where ffmpeg is).
+  EXPECT_GT(fs::file_size(dir / "speech.wav"), 20000u);
+  EXPECT_TRUE(fs::exists(dir / "speech.visemes.json"));
+  EXPECT_TRUE(io::read_gltf_animation(dir / "speech.glb").has_value());
   if (std::system("ffmpeg -version >/dev/null 2>&1") == 0) {
     EXPECT_GT(fs::file_size(dir / "animation.mp4"), 10000u);
+    EXPECT_GT(fs::file_size(dir / "speech.mp4"), 10000u);
   }
 }
