@@ -4,6 +4,10 @@
 #include <chrono>
 
 #include "align/rigid.h"
+#include "geometry/mesh_query.h"
+#include "io/mesh_io.h"
+#include <optional>
+#include <spdlog/spdlog.h>
 #include "core/error.h"
 #include "landmarks/facerig48.h"
 
@@ -27,10 +31,82 @@ Eigen::VectorXd stable_region_weights(const Eigen::MatrixXd& V, double elsewhere
   return w;
 }
 
+namespace {
+io::ReadOptions read_options(const io::CaptureEntry& e) {
+  io::ReadOptions ro;
+  ro.gltf_mesh = e.gltf_mesh;
+  ro.morph_target = e.morph_target;
+  ro.load_texture = false;
+  return ro;
+}
+
+// A registered set: every capture is the neutral's mesh with moved vertices (one topology,
+// landmarks as vertex ids), as modelling tools and registered captures give. Then only the
+// neutral needs correspondence: each template vertex keeps its triangle and barycentrics on
+// the neutral, and takes the same point of every other capture, with no drift at all.
+// Returns the captures "in correspondence", or nothing when the set is not registered.
+std::optional<std::vector<correspond::CaptureResult>> registered_captures(const io::Subject& s, const BuildOptions& o,
+                                                                          const std::function<void(int, int)>& progress) {
+  if (s.captures.size() < 2 || s.captures.front().name != "neutral") return std::nullopt;
+  for (const auto& e : s.captures)
+    if (e.landmark_vertices.is_null()) {
+      spdlog::debug("{}: {} has a landmark file: separate scans", s.name, e.name);
+      return std::nullopt;  // landmarks given per scan: separate scans
+    }
+  const Mesh first_other = io::read_mesh(s.captures[1].mesh, read_options(s.captures[1]));
+  const io::Capture neutral = io::load_capture(s, s.captures.front());
+  // Vertex ids, not triangles, carry the registration: a quad file's triangulation can differ
+  // from shape to shape (tinyobjloader splits each quad by its shape).
+  if (first_other.V.rows() != neutral.mesh.V.rows() || first_other.F.rows() != neutral.mesh.F.rows()) {
+    spdlog::debug("{}: not a registered set ({} and {} vertices)", s.name, neutral.mesh.V.rows(), first_other.V.rows());
+    return std::nullopt;
+  }
+  std::vector<correspond::CaptureResult> out;
+  correspond::CaptureResult n;
+  n.name = "neutral";
+  n.result = correspond::correspond(neutral.mesh, *neutral.surface, neutral.landmarks, o.correspond,
+                                    s.captures.front().mesh.string());
+  out.reserve(s.captures.size());  // P0 below refers into out: no reallocation after this
+  out.push_back(std::move(n));
+  const Eigen::MatrixXd& P0 = out.front().result.mesh.V;
+  std::vector<geometry::SurfacePoint> at(std::size_t(P0.rows()));
+  for (Eigen::Index i = 0; i < P0.rows(); ++i) {
+    const auto sp = neutral.surface->closest_point(P0.row(i).transpose());
+    if (!sp) throw Error(s.captures.front().mesh.string() + ": a template vertex found no point on the neutral");
+    at[std::size_t(i)] = *sp;
+  }
+  if (progress) progress(1, int(s.captures.size()));
+  for (std::size_t k = 1; k < s.captures.size(); ++k) {
+    const auto& e = s.captures[k];
+    const Mesh m = k == 1 ? first_other : io::read_mesh(e.mesh, read_options(e));
+    if (m.V.rows() != neutral.mesh.V.rows())
+      throw Error(e.mesh.string() + " (" + e.name + "): not the neutral's topology, while the first expression is: "
+                  "a registered set must share one topology throughout");
+    correspond::CaptureResult c;
+    c.name = e.name;
+    c.result.mesh = out.front().result.mesh;
+    c.result.steps = out.front().result.steps;
+    for (Eigen::Index i = 0; i < P0.rows(); ++i) {
+      const auto& sp = at[std::size_t(i)];
+      Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
+      for (int j = 0; j < 3; ++j) p += sp.bary[j] * m.V.row(neutral.mesh.F(sp.face, j));
+      c.result.mesh.V.row(i) = p;
+    }
+    out.push_back(std::move(c));
+    if (progress) progress(int(k + 1), int(s.captures.size()));
+  }
+  return out;
+}
+}  // namespace
+
 BuildResult build_rig(const io::Subject& s, const BuildOptions& o, const std::function<void(int, int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  const auto captures = correspond::correspond_subject(s, o.correspond, o.trust_landmarks, progress, /*all_textures=*/false);
+  auto registered = registered_captures(s, o, progress);
+  const auto captures = registered ? std::move(*registered)
+                                   : correspond::correspond_subject(s, o.correspond, o.trust_landmarks, progress,
+                                                                    /*all_textures=*/false);
   BuildResult b = rig_from_correspondence(s, captures, o);
+  b.report["registered"] = registered.has_value();
   b.report["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return b;
 }

@@ -48,10 +48,12 @@ TEST(RigShared, SpacetimeFacesRigMatchesTheRegisteredDisplacements) {
     }
     ASSERT_GT(err.size(), 9000u);  // nearly every rig vertex lies on the neutral
     const auto e = summarize(err), d = summarize(size);
-    // Measured: joy 0.99 / 3.7, disgust 0.85 / 2.3, surprise 1.51 / 5.0 mm (mean / p95),
-    // against data displacements of 4.7, 4.6 and 8.0 mm mean.
-    EXPECT_LT(e.mean, 2.0);
-    EXPECT_LT(e.mean, 0.3 * d.mean);
+    // A registered set: only the neutral is corresponded and every shape takes the same
+    // points of its own mesh, so the rig reproduces the data (0.002 mm mean measured; it
+    // was 0.85-1.51 mm when every capture was corresponded on its own).
+    EXPECT_LT(e.mean, 0.05);
+    EXPECT_LT(e.p95, 0.05);
+    EXPECT_TRUE(b.report["registered"].get<bool>());
     EXPECT_GT(d.mean, 3.0);  // the expressions really move the face
   }
   // Posed at joy=1 it is the neutral plus that shape.
