@@ -5,11 +5,36 @@
 # ids placed once on the neutral (data/landmarks/makehuman.json). The meshes are referenced,
 # not copied; only eyes_closed.obj is written (the data is not copied into the project).
 # Then: facerig build OUT -o VISEMES.glb; facerig speak FACE.glb "text" --visemes VISEMES.glb ...
-# Usage: tools/viseme-subject.sh [OUT_DIR]   (default build/makehuman-visemes)
+# With `readyplayerme` as the second argument, the same from the Ready Player Me avatar's head
+# (../shared/data/visemes/readyplayerme/brunette-t.glb, mesh Wolf3D_Head, m): every shape is one
+# of its morph targets, and the two blinks become eyes_closed when the rig is built.
+# Usage: tools/viseme-subject.sh [OUT_DIR] [makehuman|readyplayerme]   (default build/makehuman-visemes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-SRC=../shared/data/visemes/makehuman
 OUT=${1:-build/makehuman-visemes}
+SOURCE=${2:-makehuman}
+if [ "$SOURCE" = readyplayerme ]; then
+  SRC=../shared/data/visemes/readyplayerme
+  [ -d "$SRC" ] || { echo "skipped: $SRC not found"; exit 0; }
+  mkdir -p "$OUT"
+  /usr/bin/python3 - "$(cd "$SRC" && pwd)/brunette-t.glb" "$OUT" <<'PY'
+import json, sys
+glb, out = sys.argv[1], sys.argv[2]
+lm = json.load(open("data/landmarks/readyplayerme.json"))["landmark_vertices"]
+names = ["PP", "FF", "TH", "DD", "kk", "CH", "SS", "nn", "RR", "aa", "E", "I", "O", "U"]
+entry = lambda target=None: dict({"mesh": glb, "gltf_mesh": "Wolf3D_Head", "landmark_vertices": lm},
+                                 **({"morph_target": target} if target else {}))
+ex = {"neutral": entry()}
+for v in names:
+    ex[f"viseme_{v}"] = entry(f"viseme_{v}")
+ex["eyeBlinkLeft"] = entry("eyeBlinkLeft")
+ex["eyeBlinkRight"] = entry("eyeBlinkRight")
+json.dump({"name": "readyplayerme-visemes", "units": "m", "expressions": ex}, open(f"{out}/subject.json", "w"), indent=1)
+print(f"wrote {out}/subject.json (neutral, 14 visemes, both blinks)")
+PY
+  exit 0
+fi
+SRC=../shared/data/visemes/makehuman
 [ -d "$SRC" ] || { echo "skipped: $SRC not found"; exit 0; }
 mkdir -p "$OUT"
 SRC_ABS=$(cd "$SRC" && pwd)

@@ -152,6 +152,12 @@ BuildResult rig_from_correspondence(const io::Subject& s, const std::vector<corr
     j["displacement"] = {{"mean", len.mean()}, {"max", len.maxCoeff()}};
     b.report["captures"][c.name] = j;
   }
+  // Both eyes closed is the sum of separate blinks where a source has them (conventions.md).
+  if (!b.rig.find("eyes_closed")) {
+    const MorphTarget* l = b.rig.find("eyeBlinkLeft") ? b.rig.find("eyeBlinkLeft") : b.rig.find("eyeBlink_L");
+    const MorphTarget* r = b.rig.find("eyeBlinkRight") ? b.rig.find("eyeBlinkRight") : b.rig.find("eyeBlink_R");
+    if (l && r) b.rig.shapes.push_back({"eyes_closed", l->D + r->D});
+  }
   b.rig.metadata = {{"convention", "facerig-48"}, {"template", "facerig48-template v1"},
                     {"steps", o.correspond.steps}, {"subject", s.name}, {"units", s.units}, {"sources", sources}};
   b.report["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

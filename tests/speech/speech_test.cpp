@@ -161,3 +161,29 @@ TEST(SpeechCli, SpeakWritesSoundTimelineAndAnimation) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_FALSE(fs::exists(dir / "xx.wav"));
 }
+
+TEST(SpeechCli, VisemesFromAnotherRigAndAVideoWithTheSound) {
+  if (std::system("ffmpeg -version >/dev/null 2>&1") != 0) GTEST_SKIP() << "skipped: ffmpeg not installed (tools/setup.sh installs it)";
+  const fs::path dir = test::scratch("speech_video");
+  ASSERT_EQ(test::run_cli("build --quiet '" + test::sample_subject().string() + "' -o '" + (dir / "rig.glb").string() + "'").exit_code, 0);
+  // A viseme rig: the sample face with the built-in visemes, jaw opened twice as far.
+  rig::Rig v = rig::read_rig(dir / "rig.glb");
+  v.shapes = speech::builtin_visemes(v.neutral);
+  for (auto& s : v.shapes)
+    if (s.name == "viseme_aa") s.D *= 2;
+  rig::write_rig(dir / "visemes.glb", v);
+  const auto r = test::run_cli("speak --quiet '" + (dir / "rig.glb").string() + "' 'A papa.' --visemes '" +
+                               (dir / "visemes.glb").string() + "' --video -o '" + (dir / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const rig::Rig spoken = rig::read_rig(dir / "out.glb");
+  const MorphTarget* aa = spoken.find("viseme_aa");
+  ASSERT_NE(aa, nullptr);
+  double want = 0;
+  for (const auto& s : v.shapes)
+    if (s.name == "viseme_aa") want = s.D.rowwise().norm().maxCoeff();
+  EXPECT_NEAR(aa->D.rowwise().norm().maxCoeff(), want, 0.05 * want);  // transferred onto the same face
+  const auto probe = test::run_cli_command("ffprobe -v error -show_entries format=duration -of default=nw=1:nk=1 '" +
+                                           (dir / "out.mp4").string() + "'");
+  const speech::Speech s = speech::synthesise("A papa.", "en-us");
+  EXPECT_NEAR(std::stod(probe.output), s.duration(), 0.1);
+}
