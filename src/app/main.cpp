@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
   re->add_option("--weights", rend.weights, "Pose the rig first: joy=0.6,surprise=0.3");
   re->add_option("--view", rend.view, "front, left, right or three-quarter")->capture_default_str();
   re->add_option("--size", rend.size, "WIDTHxHEIGHT of the picture or video (default 640x480), of one cell of a sheet (default 220x260)");
-  re->add_option("--sheet", rend.sheet, "A figure sheet: expressions (0-100 %), heatmap (|M| colour map), vectors, or caricature (with --average)");
+  re->add_option("--sheet", rend.sheet, "A figure sheet: expressions (0-100 %), heatmap (|M| colour map), vectors, shapes (each at full weight), or caricature (with --average)");
   re->add_option("--average", rend.average, "--sheet caricature: the average face (facerig average)");
   re->add_option("--factors", rend.factors, "--sheet caricature: the columns, e.g. 0.5,1,1.5")->capture_default_str();
   re->add_flag("--pca", rend.pca, "--sheet caricature: a second row exaggerated in the principal components");

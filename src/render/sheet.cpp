@@ -14,7 +14,8 @@ SheetKind parse_sheet(const std::string& text) {
   if (text == "expressions") return SheetKind::expressions;
   if (text == "heatmap") return SheetKind::heatmap;
   if (text == "vectors") return SheetKind::vectors;
-  throw Error("unknown sheet \"" + text + "\": use expressions, heatmap or vectors");
+  if (text == "shapes") return SheetKind::shapes;
+  throw Error("unknown sheet \"" + text + "\": use expressions, heatmap, vectors or shapes");
 }
 
 namespace {
@@ -116,8 +117,9 @@ Image figure_sheet(const rig::Rig& rig, SheetKind kind, const SheetOptions& o) {
     if (!(top > 0)) top = 1;
   }
   draw_text(sheet, pad, int(label * 1.3f),
-            o.title.empty() ? (kind == SheetKind::heatmap ? "Displacement magnitude |M| per expression"
-                                                          : "Displacement vectors from the neutral" +
+            o.title.empty() ? (kind == SheetKind::heatmap  ? "Displacement magnitude |M| per expression"
+                               : kind == SheetKind::shapes ? std::string("Every shape at full weight")
+                                                           : "Displacement vectors from the neutral" +
                                                                 (o.vector_scale != 1 ? format(" (x%.3g)", o.vector_scale) : std::string()))
                             : o.title,
             label, kInk);
@@ -130,6 +132,8 @@ Image figure_sheet(const rig::Rig& rig, SheetKind kind, const SheetOptions& o) {
       d.colours.resize(s.D.rows(), 3);
       for (Eigen::Index v = 0; v < s.D.rows(); ++v) d.colours.row(v) = colormap(s.D.row(v).norm() / top).transpose();
       cell = r.draw(cam, {}, d);
+    } else if (kind == SheetKind::shapes) {
+      cell = r.draw(cam, rig.neutral.V + s.D);
     } else {
       // The vertices of the second subdivision level (the template's ids are kept by every
       // split): evenly spread over the face.

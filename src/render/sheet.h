@@ -11,9 +11,9 @@
 
 namespace facerig::render {
 
-enum class SheetKind { expressions, heatmap, vectors };
+enum class SheetKind { expressions, heatmap, vectors, shapes };
 
-/// "expressions", "heatmap", "vectors"; throws naming the accepted ones.
+/// "expressions", "heatmap", "vectors", "shapes"; throws naming the accepted ones.
 SheetKind parse_sheet(const std::string& text);
 
 struct SheetOptions {
@@ -25,7 +25,8 @@ struct SheetOptions {
   std::string title;                         // empty: a title from the kind and the rig
 };
 
-/// expressions: a row per shape, a column per step, labelled. heatmap: a cell per shape,
+/// expressions: a row per shape, a column per step, labelled. shapes: a cell per shape at
+/// full weight (a viseme set at a glance). heatmap: a cell per shape,
 /// the neutral coloured by |M^k| on one scale for all (0 to the largest 99th percentile),
 /// with a labelled scale bar in the rig's units. vectors: a cell per shape, the neutral in
 /// grey with the segment P_0 -> P_0 + s M^k drawn at the vertices of the template's second

@@ -63,13 +63,13 @@ TEST(RenderSheet, HeatmapAndVectorSheetsHaveACellPerShape) {
   render::SheetOptions o;
   o.cell_width = 120;
   o.cell_height = 140;
-  for (auto kind : {render::SheetKind::heatmap, render::SheetKind::vectors}) {
+  for (auto kind : {render::SheetKind::heatmap, render::SheetKind::vectors, render::SheetKind::shapes}) {
     const Image s = render::figure_sheet(r, kind, o);
     // Six shapes: three columns, two rows.
     EXPECT_GE(s.width, 3 * 120);
     EXPECT_LT(s.width, 3 * 120 + 60);
     EXPECT_GE(s.height, 2 * 140);
-    write_image(test::scratch("render_sheet") / (kind == render::SheetKind::heatmap ? "heatmap.png" : "vectors.png"), s);
+    write_image(test::scratch("render_sheet") / ("sheet" + std::to_string(int(kind)) + ".png"), s);
   }
   EXPECT_NE(error_of([&] {
               render::SheetOptions bad;
@@ -80,7 +80,7 @@ TEST(RenderSheet, HeatmapAndVectorSheetsHaveACellPerShape) {
   rig::Rig bare;
   bare.neutral = r.neutral;
   EXPECT_NE(error_of([&] { render::figure_sheet(bare, render::SheetKind::vectors); }).find("no shapes"), std::string::npos);
-  EXPECT_NE(error_of([] { render::parse_sheet("figure4"); }).find("expressions, heatmap or vectors"), std::string::npos);
+  EXPECT_NE(error_of([] { render::parse_sheet("figure4"); }).find("expressions, heatmap, vectors or shapes"), std::string::npos);
 }
 
 TEST(RenderVideo, FramesAndDurationMatchTheAnimationAndTheSound) {
