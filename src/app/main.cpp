@@ -142,6 +142,22 @@ int main(int argc, char** argv) {
   sp->add_option("-o,--output", spk.out, "Output path without extension: OUT.wav, OUT.visemes.json, OUT.glb")->required();
   sp->add_flag("--quiet", spk.quiet, "No progress output");
 
+  ModelArgs mdl;
+  auto* mo = app.add_subcommand("model", "Face models in template topology (mean + modes of one standard deviation, as GLB): build or import");
+  mo->require_subcommand(1);
+  auto* mb = mo->add_subcommand("build", "A model from faces in template topology: generalised Procrustes, mean, principal components");
+  mb->add_option("faces", mdl.faces, "Rigs (.glb) or corresponded meshes, two or more")->required();
+  mb->add_option("--max-modes", mdl.max_modes, "Principal components kept (at most #faces - 1)")->capture_default_str();
+  mb->add_flag("--scale", mdl.scale, "Align with a uniform scale too");
+  mb->add_option("-o,--output", mdl.out, "Model to write (.glb)")->required();
+  mb->add_flag("--quiet", mdl.quiet, "No progress output");
+  ModelArgs imp;
+  auto* mi = mo->add_subcommand("import", "Import a face model into the template: ICT-FaceKit's identity modes");
+  mi->add_option("--ict", imp.ict, "ICT-FaceKit folder (generic_neutral_mesh.obj, facerig48.json, identities/)")->required();
+  mi->add_option("--max-modes", imp.max_modes, "Modes kept")->capture_default_str();
+  mi->add_option("-o,--output", imp.out, "Model to write (.glb)")->required();
+  mi->add_flag("--quiet", imp.quiet, "No progress output");
+
   RenderArgs rend;
   auto* re = app.add_subcommand("render", "Render a mesh, rig or animation offscreen: a picture, a figure sheet or a video with sound");
   re->add_option("input", rend.in, "Mesh (.obj .ply .glb) or rig / animation (.glb)")->required();
@@ -183,6 +199,8 @@ int main(int argc, char** argv) {
     if (*av) return run_average(avg);
     if (*tr) return run_transfer(tra);
     if (*sp) return run_speak(spk);
+    if (*mb) return run_model_build(mdl);
+    if (*mi) return run_model_import(imp);
     if (*ca) return run_caricature(car);
     if (*dm) return run_demo(demo);
   } catch (const facerig::Error& e) {

@@ -32,6 +32,7 @@
 #include "caricature/caricature.h"
 #include "render/renderer.h"
 #include "transfer/transfer.h"
+#include "reconstruct/model.h"
 #include "speech/tts.h"
 #include "speech/visemes.h"
 #include "speech/builtin_visemes.h"
@@ -673,6 +674,34 @@ int run_speak(const SpeakArgs& a) {
     written.push_back(mp4);
   }
   print_written(written);
+  return 0;
+}
+
+int run_model_build(const ModelArgs& a) {
+  std::vector<Mesh> faces;
+  std::vector<std::string> names;
+  for (const auto& p : a.faces) {
+    faces.push_back(read_face(p).neutral);
+    names.push_back(p.stem().string());
+  }
+  const reconstruct::FaceModel m = reconstruct::model_from_faces(faces, names, a.max_modes, a.scale);
+  reconstruct::write_model(a.out, m);
+  print_written({a.out});
+  return 0;
+}
+
+int run_model_import(const ModelArgs& a) {
+  Progress progress("import", 1, a.quiet);
+  const reconstruct::FaceModel m = reconstruct::import_ict_model(a.ict, a.max_modes, [&](int done, int total) {
+    progress.set_total(total);
+    progress.update(done);
+  });
+  progress.done();
+  reconstruct::write_model(a.out, m);
+  const auto rms = m.mode_rms();
+  std::printf("%zu modes; the first moves the face by %.2f mm RMS, the last by %.2f\n", m.modes.size(),
+              rms.empty() ? 0.0 : rms.front(), rms.empty() ? 0.0 : rms.back());
+  print_written({a.out});
   return 0;
 }
 

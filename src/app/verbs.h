@@ -109,6 +109,15 @@ struct SpeakArgs {
 };
 int run_speak(const SpeakArgs& args);
 
+struct ModelArgs {
+  std::vector<std::filesystem::path> faces;
+  std::filesystem::path ict, out;
+  int max_modes = 50;
+  bool scale = false, quiet = false;
+};
+int run_model_build(const ModelArgs& args);
+int run_model_import(const ModelArgs& args);
+
 struct RenderArgs {
   std::filesystem::path in, out, video, audio;
   std::string weights, view = "front", size, sheet, shapes, factors = "0.5,1,1.5";

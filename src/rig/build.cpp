@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "align/rigid.h"
+#include "correspond/registered.h"
 #include "geometry/mesh_query.h"
 #include "io/mesh_io.h"
 #include <optional>
@@ -69,12 +70,7 @@ std::optional<std::vector<correspond::CaptureResult>> registered_captures(const 
   out.reserve(s.captures.size());  // P0 below refers into out: no reallocation after this
   out.push_back(std::move(n));
   const Eigen::MatrixXd& P0 = out.front().result.mesh.V;
-  std::vector<geometry::SurfacePoint> at(std::size_t(P0.rows()));
-  for (Eigen::Index i = 0; i < P0.rows(); ++i) {
-    const auto sp = neutral.surface->closest_point(P0.row(i).transpose());
-    if (!sp) throw Error(s.captures.front().mesh.string() + ": a template vertex found no point on the neutral");
-    at[std::size_t(i)] = *sp;
-  }
+  const std::vector<geometry::SurfacePoint> at = correspond::locate_on(*neutral.surface, P0);
   if (progress) progress(1, int(s.captures.size()));
   for (std::size_t k = 1; k < s.captures.size(); ++k) {
     const auto& e = s.captures[k];
@@ -86,12 +82,7 @@ std::optional<std::vector<correspond::CaptureResult>> registered_captures(const 
     c.name = e.name;
     c.result.mesh = out.front().result.mesh;
     c.result.steps = out.front().result.steps;
-    for (Eigen::Index i = 0; i < P0.rows(); ++i) {
-      const auto& sp = at[std::size_t(i)];
-      Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
-      for (int j = 0; j < 3; ++j) p += sp.bary[j] * m.V.row(neutral.mesh.F(sp.face, j));
-      c.result.mesh.V.row(i) = p;
-    }
+    c.result.mesh.V = correspond::carry_points(at, neutral.mesh.F, m.V);
     out.push_back(std::move(c));
     if (progress) progress(int(k + 1), int(s.captures.size()));
   }

@@ -33,7 +33,7 @@ TEST(Cli, HelpDocumentsEveryVerb) {
   EXPECT_EQ(r.exit_code, 0);
   for (const char* verb :
        {"sample", "landmarks", "convert", "info", "correspond", "build", "pose", "animate", "render", "transfer",
-        "average", "caricature", "speak", "demo"}) {
+        "average", "caricature", "speak", "model", "demo"}) {
     EXPECT_NE(r.output.find(verb), std::string::npos) << verb;
     // Every verb documents its own options.
     const auto own = test::run_cli(std::string(verb) + " --help");

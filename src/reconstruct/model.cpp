@@ -1,0 +1,98 @@
+#include "reconstruct/model.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "caricature/average.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "correspond/correspond.h"
+#include "correspond/registered.h"
+#include "geometry/mesh_query.h"
+#include "io/gltf.h"
+#include "io/mesh_io.h"
+#include "landmarks/facerig48.h"
+
+namespace fs = std::filesystem;
+
+namespace facerig::reconstruct {
+
+std::vector<double> FaceModel::mode_rms() const {
+  std::vector<double> out;
+  for (const auto& m : modes) out.push_back(std::sqrt(m.D.rowwise().squaredNorm().mean()));
+  return out;
+}
+
+FaceModel model_from_faces(const std::vector<Mesh>& faces, const std::vector<std::string>& names, int max_modes,
+                           bool with_scale) {
+  if (faces.size() < 2) throw Error("model: give two or more faces");
+  caricature::AverageOptions o;
+  o.with_scale = with_scale;
+  o.max_modes = max_modes;
+  caricature::FaceAverage avg = caricature::average_faces(faces, names, o);
+  FaceModel m;
+  m.mean = std::move(avg.mesh);
+  for (std::size_t i = 0; i < m.mean.targets.size(); ++i)
+    m.modes.push_back({"mode_" + std::to_string(i + 1), std::move(m.mean.targets[i].D)});
+  m.mean.targets.clear();
+  m.source = "principal components of " + std::to_string(faces.size()) + " faces";
+  return m;
+}
+
+FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::function<void(int, int)>& progress) {
+  const fs::path neutral_path = dir / "generic_neutral_mesh.obj", lm_path = dir / "facerig48.json";
+  for (const auto& p : {neutral_path, lm_path})
+    if (!fs::exists(p)) throw file_error(p, "not found: an ICT-FaceKit folder holds generic_neutral_mesh.obj and facerig48.json");
+  Mesh neutral = io::read_mesh(neutral_path);
+  const double to_mm = 10;  // ICT-FaceKit is in cm
+  const auto ids = nlohmann::json::parse(read_file(lm_path));
+  if (!ids.contains("landmark_vertices")) throw file_error(lm_path, "has no \"landmark_vertices\"");
+  const landmarks::Landmarks lm = landmarks::landmarks_from_vertices(ids["landmark_vertices"], neutral.V, lm_path.string());
+  const geometry::MeshQuery surface(neutral.V, neutral.F);
+  correspond::CorrespondResult c = correspond::correspond(neutral, surface, lm, {}, neutral_path.string());
+  const auto at = correspond::locate_on(surface, c.mesh.V);
+  FaceModel m;
+  m.mean = c.mesh;
+  m.mean.V *= to_mm;
+  m.mean.units = "mm";
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir / "identities"))
+    if (e.path().extension() == ".obj") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw file_error(dir / "identities", "holds no identity*.obj modes");
+  if (int(files.size()) > max_modes) files.resize(std::size_t(max_modes));
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const Mesh mode = io::read_mesh(files[i], {.load_texture = false});
+    if (mode.V.rows() != neutral.V.rows())
+      throw file_error(files[i], "has " + std::to_string(mode.V.rows()) + " vertices, the neutral " +
+                                     std::to_string(neutral.V.rows()) + ": not the same model");
+    m.modes.push_back({"mode_" + std::to_string(i + 1),
+                       (correspond::carry_points(at, neutral.F, mode.V) - c.mesh.V) * to_mm});
+    if (progress) progress(int(i + 1), int(files.size()));
+  }
+  m.source = "ICT-FaceKit identity modes (" + dir.string() + "), resampled into the facerig-48 template";
+  return m;
+}
+
+void write_model(const fs::path& path, const FaceModel& model) {
+  Mesh out = model.mean;
+  out.targets = model.modes;
+  std::vector<std::string> modes, expressions;
+  for (const auto& t : model.modes) modes.push_back(t.name);
+  for (const auto& t : model.expressions) {
+    out.targets.push_back(t);
+    expressions.push_back(t.name);
+  }
+  nlohmann::json extras;
+  extras["model"] = {{"kind", "pca"},
+                     {"modes", modes},
+                     {"expressions", expressions},
+                     {"mode_rms_mm", model.mode_rms()},
+                     {"coefficients", "each mode's morph target is one standard deviation: coefficients are N(0, 1)"},
+                     {"source", model.source}};
+  io::write_glb(path, out, extras);
+}
+
+}  // namespace facerig::reconstruct

@@ -1,0 +1,39 @@
+// Face models in template topology: a mean face and principal modes (each one standard
+// deviation, so coefficients are N(0, 1)), optionally expression blendshapes; a GLB with the
+// mean as base and one morph target per mode (the reconstruction issue's model format).
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace facerig::reconstruct {
+
+struct FaceModel {
+  Mesh mean;                             // template topology (9648 vertices), mm
+  std::vector<MorphTarget> modes;        // "mode_1", ...: one standard deviation each
+  std::vector<MorphTarget> expressions;  // blendshapes at weight 1 ("joy", ...), may be empty
+  std::string source;                    // where the model came from
+  /// RMS displacement per vertex of each mode (mm): how much the model varies along it.
+  std::vector<double> mode_rms() const;
+};
+
+/// A model from faces in template topology (rigs, or meshes from correspond): generalised
+/// Procrustes, the mean, and up to `max_modes` principal components (#faces - 1 at most).
+FaceModel model_from_faces(const std::vector<Mesh>& faces, const std::vector<std::string>& names,
+                           int max_modes = 50, bool with_scale = false);
+
+/// ICT-FaceKit's identity model, resampled into the template: its generic neutral is put
+/// into correspondence through its facerig-48 landmark vertices (DIR/facerig48.json), and each
+/// identity mode (DIR/identities/identity*.obj, file minus neutral, weights N(0, 1)) is carried
+/// by vertex ids onto the template's points, so its modes become ours. Up to `max_modes`.
+/// `progress(done, total)` per mode. Throws naming the file that is missing or does not fit.
+FaceModel import_ict_model(const std::filesystem::path& dir, int max_modes = 100,
+                           const std::function<void(int, int)>& progress = {});
+
+/// Writes the GLB (metres, units in extras) with the model's description in extras.facerig.model.
+void write_model(const std::filesystem::path& path, const FaceModel& model);
+
+}  // namespace facerig::reconstruct

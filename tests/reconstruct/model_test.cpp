@@ -1,0 +1,75 @@
+// Face models in template topology: built from faces (orthogonal modes of one standard
+// deviation) and imported from ICT-FaceKit (its identity modes carried onto the template).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "geometry/mesh_query.h"
+#include "io/gltf.h"
+#include "io/mesh_io.h"
+#include "reconstruct/model.h"
+#include "rig/build.h"
+#include "rig/rig.h"
+#include "sample/sample_face.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace facerig;
+using facerig::test::error_of;
+
+TEST(Model, FromFacesHasOrthogonalModesOfOneDeviationAndWritesAGlb) {
+  std::vector<Mesh> faces;
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const fs::path dir = seed == 1 ? test::sample_subject() : test::scratch("model_person" + std::to_string(seed));
+    if (seed != 1) {
+      sample::SampleOptions o;
+      o.seed = seed;
+      sample::write_sample_subject(dir, o);
+    }
+    faces.push_back(rig::build_rig(io::read_subject(dir)).rig.neutral);
+  }
+  const auto m = reconstruct::model_from_faces(faces, {"s1", "s2", "s3"});
+  ASSERT_EQ(m.modes.size(), 2u);
+  EXPECT_EQ(m.modes[0].name, "mode_1");
+  const double dot = (m.modes[0].D.array() * m.modes[1].D.array()).sum();
+  EXPECT_LT(std::abs(dot), 1e-6 * m.modes[0].D.squaredNorm());
+  const auto rms = m.mode_rms();
+  EXPECT_GT(rms[0], rms[1]);
+  EXPECT_GT(rms[1], 0.1);  // mm: the sample people differ
+  const fs::path out = test::scratch("model") / "model.glb";
+  reconstruct::write_model(out, m);
+  const Mesh back = io::read_mesh(out);
+  EXPECT_EQ(back.V.rows(), 9648);
+  EXPECT_EQ(back.targets.size(), 2u);
+  EXPECT_EQ(io::read_gltf_facerig_extras(out)["model"]["modes"].size(), 2u);
+  EXPECT_NE(error_of([&] { reconstruct::model_from_faces({faces[0]}, {"s1"}); }).find("two or more"), std::string::npos);
+}
+
+TEST(ModelShared, IctIdentityModesBecomeTemplateModes) {
+  FACERIG_REQUIRE_SHARED("ict");
+  const fs::path ict = test::shared_data() / "ict";
+  const auto m = reconstruct::import_ict_model(ict, 10);
+  EXPECT_EQ(m.mean.V.rows(), 9648);
+  ASSERT_EQ(m.modes.size(), 10u);
+  // The mean lies on ICT's neutral (mm), and mode 1 lies on identity000's surface.
+  const Mesh neutral = io::read_mesh(ict / "generic_neutral_mesh.obj", {.load_texture = false});
+  const Mesh id0 = io::read_mesh(ict / "identities/identity000.obj", {.load_texture = false});
+  const geometry::MeshQuery qn(neutral.V * 10, neutral.F), q0(id0.V * 10, neutral.F);
+  // (Template vertices over the eye holes keep their smooth positions: the 95th percentile.)
+  std::vector<double> on_mean, on_mode;
+  for (Eigen::Index i = 0; i < m.mean.V.rows(); i += 7) {
+    const auto a = qn.closest_point(m.mean.V.row(i).transpose(), 10.0);
+    const auto b = q0.closest_point((m.mean.V.row(i) + m.modes[0].D.row(i)).transpose(), 10.0);
+    on_mean.push_back(a ? a->distance : 1e9);
+    on_mode.push_back(b ? b->distance : 1e9);
+  }
+  std::sort(on_mean.begin(), on_mean.end());
+  std::sort(on_mode.begin(), on_mode.end());
+  EXPECT_LT(on_mean[on_mean.size() * 95 / 100], 0.05);
+  EXPECT_LT(on_mode[on_mode.size() * 95 / 100], 0.05);
+  const auto rms = m.mode_rms();
+  EXPECT_GT(rms[0], 1.0);  // mm: identities differ by millimetres
+  EXPECT_LT(rms[0], 20.0);
+  EXPECT_NE(error_of([&] { reconstruct::import_ict_model(test::scratch("model_empty")); }).find("generic_neutral_mesh.obj"),
+            std::string::npos);
+}
