@@ -152,8 +152,12 @@ int main(int argc, char** argv) {
   mb->add_option("-o,--output", mdl.out, "Model to write (.glb)")->required();
   mb->add_flag("--quiet", mdl.quiet, "No progress output");
   ModelArgs imp;
-  auto* mi = mo->add_subcommand("import", "Import a face model into the template: ICT-FaceKit's identity modes");
-  mi->add_option("--ict", imp.ict, "ICT-FaceKit folder (generic_neutral_mesh.obj, facerig48.json, identities/)")->required();
+  auto* mi = mo->add_subcommand("import", "Import a face model into the template: ICT-FaceKit's identity modes or the Surrey Face Model");
+  auto* mi_ict = mi->add_option("--ict", imp.ict, "ICT-FaceKit folder (generic_neutral_mesh.obj, facerig48.json, identities/)");
+  auto* mi_sfm = mi->add_option("--sfm", imp.sfm, "Surrey Face Model shape file (sfm_shape_3448.bin; facerig48.json beside it)");
+  mi->add_option("--expressions", imp.sfm_expressions, "--sfm: its expression blendshapes (expression_blendshapes_3448.bin)");
+  mi_ict->excludes(mi_sfm);
+  mi_sfm->excludes(mi_ict);
   mi->add_option("--max-modes", imp.max_modes, "Modes kept")->capture_default_str();
   mi->add_option("-o,--output", imp.out, "Model to write (.glb)")->required();
   mi->add_flag("--quiet", imp.quiet, "No progress output");

@@ -691,11 +691,15 @@ int run_model_build(const ModelArgs& a) {
 }
 
 int run_model_import(const ModelArgs& a) {
+  if (a.ict.empty() == a.sfm.empty()) throw Error("model import: give --ict DIR or --sfm SHAPE.bin");
   Progress progress("import", 1, a.quiet);
-  const reconstruct::FaceModel m = reconstruct::import_ict_model(a.ict, a.max_modes, [&](int done, int total) {
-    progress.set_total(total);
-    progress.update(done);
-  });
+  const reconstruct::FaceModel m =
+      !a.ict.empty() ? reconstruct::import_ict_model(a.ict, a.max_modes,
+                                                     [&](int done, int total) {
+                                                       progress.set_total(total);
+                                                       progress.update(done);
+                                                     })
+                     : reconstruct::import_sfm_model(a.sfm, a.sfm_expressions, a.max_modes);
   progress.done();
   reconstruct::write_model(a.out, m);
   const auto rms = m.mode_rms();

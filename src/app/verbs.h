@@ -111,7 +111,7 @@ int run_speak(const SpeakArgs& args);
 
 struct ModelArgs {
   std::vector<std::filesystem::path> faces;
-  std::filesystem::path ict, out;
+  std::filesystem::path ict, sfm, sfm_expressions, out;
   int max_modes = 50;
   bool scale = false, quiet = false;
 };

@@ -13,6 +13,7 @@
 #include "geometry/mesh_query.h"
 #include "io/gltf.h"
 #include "io/mesh_io.h"
+#include "io/sfm.h"
 #include "landmarks/facerig48.h"
 
 namespace fs = std::filesystem;
@@ -73,6 +74,36 @@ FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::functi
     if (progress) progress(int(i + 1), int(files.size()));
   }
   m.source = "ICT-FaceKit identity modes (" + dir.string() + "), resampled into the facerig-48 template";
+  return m;
+}
+
+FaceModel import_sfm_model(const fs::path& shape, const fs::path& blendshapes, int max_modes) {
+  const io::SfmShapeModel sfm = io::read_sfm_shape(shape);
+  const fs::path lm_path = shape.parent_path() / "facerig48.json";
+  if (!fs::exists(lm_path)) throw file_error(lm_path, "not found: the model's facerig-48 landmark vertices sit beside it");
+  const auto ids = nlohmann::json::parse(read_file(lm_path));
+  if (!ids.contains("landmark_vertices")) throw file_error(lm_path, "has no \"landmark_vertices\"");
+  Mesh mean;
+  mean.V = sfm.mean;
+  mean.F = sfm.F;
+  mean.units = "mm";
+  const landmarks::Landmarks lm = landmarks::landmarks_from_vertices(ids["landmark_vertices"], mean.V, lm_path.string());
+  const geometry::MeshQuery surface(mean.V, mean.F);
+  const correspond::CorrespondResult c = correspond::correspond(mean, surface, lm, {}, shape.string());
+  const auto at = correspond::locate_on(surface, c.mesh.V);
+  FaceModel m;
+  m.mean = c.mesh;
+  m.mean.units = "mm";
+  const Eigen::Index n = sfm.mean.rows();
+  for (Eigen::Index k = 0; k < std::min<Eigen::Index>(sfm.basis.cols(), max_modes); ++k) {
+    const Eigen::VectorXd col = sfm.basis.col(k) * std::sqrt(std::max(0.0, sfm.eigenvalues[k]));
+    const Eigen::MatrixXd D = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(col.data(), n, 3);
+    m.modes.push_back({"mode_" + std::to_string(k + 1), correspond::carry_points(at, sfm.F, D)});
+  }
+  if (!blendshapes.empty())
+    for (const auto& b : io::read_sfm_blendshapes(blendshapes, n))
+      m.expressions.push_back({b.name == "happiness" ? "joy" : b.name, correspond::carry_points(at, sfm.F, b.D)});
+  m.source = "Surrey Face Model (" + shape.string() + "), resampled into the facerig-48 template";
   return m;
 }
 

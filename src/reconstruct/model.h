@@ -33,6 +33,14 @@ FaceModel model_from_faces(const std::vector<Mesh>& faces, const std::vector<std
 FaceModel import_ict_model(const std::filesystem::path& dir, int max_modes = 100,
                            const std::function<void(int, int)>& progress = {});
 
+/// The Surrey Face Model (eos's sfm_shape_3448.bin; its facerig-48 vertex ids from
+/// facerig48.json beside it), resampled into the template: the mean corresponded through the
+/// landmark vertices, each component (times the square root of its eigenvalue, one standard
+/// deviation) carried by vertex ids. With `blendshapes` (expression_blendshapes_3448.bin) the
+/// six expressions too, named as facerig names them (happiness -> joy).
+FaceModel import_sfm_model(const std::filesystem::path& shape, const std::filesystem::path& blendshapes = {},
+                           int max_modes = 100);
+
 /// Writes the GLB (metres, units in extras) with the model's description in extras.facerig.model.
 void write_model(const std::filesystem::path& path, const FaceModel& model);
 

@@ -7,6 +7,8 @@
 #include "geometry/mesh_query.h"
 #include "io/gltf.h"
 #include "io/mesh_io.h"
+#include "io/sfm.h"
+#include "core/files.h"
 #include "reconstruct/model.h"
 #include "rig/build.h"
 #include "rig/rig.h"
@@ -72,4 +74,38 @@ TEST(ModelShared, IctIdentityModesBecomeTemplateModes) {
   EXPECT_LT(rms[0], 20.0);
   EXPECT_NE(error_of([&] { reconstruct::import_ict_model(test::scratch("model_empty")); }).find("generic_neutral_mesh.obj"),
             std::string::npos);
+}
+
+TEST(ModelShared, SurreyFaceModelReadsExactlyAndImportsWithItsExpressions) {
+  FACERIG_REQUIRE_SHARED("sfm");
+  const fs::path sfm = test::shared_data() / "sfm";
+  // The reference values of ../shared/data/sfm/README.md.
+  const io::SfmShapeModel m = io::read_sfm_shape(sfm / "sfm_shape_3448.bin");
+  ASSERT_EQ(m.mean.rows(), 3448);
+  EXPECT_EQ(m.basis.cols(), 63);
+  EXPECT_EQ(m.F.rows(), 6736);
+  EXPECT_NEAR(m.mean(0, 0), -54.126328, 1e-5);
+  EXPECT_NEAR(m.mean(1, 2), -75.431709, 1e-5);
+  EXPECT_NEAR(m.basis(1, 0), -0.0013528254, 1e-9);
+  EXPECT_NEAR(m.eigenvalues[0], 56502.37, 0.01);
+  EXPECT_EQ(m.F(0, 0), 845);
+  EXPECT_EQ(m.F(6735, 2), 3447);
+  EXPECT_NEAR(m.uv(0, 0), 0.18880811333656311, 1e-15);
+  const auto bs = io::read_sfm_blendshapes(sfm / "expression_blendshapes_3448.bin", 3448);
+  ASSERT_EQ(bs.size(), 6u);
+  EXPECT_EQ(bs[5].name, "surprise");
+  EXPECT_NEAR(bs[5].D(0, 1), -13.19696, 1e-4);
+  // Imported: modes of one standard deviation and the six expressions on the template.
+  const auto model = reconstruct::import_sfm_model(sfm / "sfm_shape_3448.bin", sfm / "expression_blendshapes_3448.bin", 63);
+  EXPECT_EQ(model.mean.V.rows(), 9648);
+  EXPECT_EQ(model.modes.size(), 63u);
+  ASSERT_EQ(model.expressions.size(), 6u);
+  EXPECT_EQ(model.expressions[3].name, "joy");  // happiness, by facerig's name
+  const auto rms = model.mode_rms();
+  EXPECT_GT(rms[0], rms[62]);
+  EXPECT_GT(rms[0], 2.0);
+  // A truncated file is refused, naming it.
+  const fs::path bad = test::scratch("model_sfm") / "short.bin";
+  write_file_atomically(bad, read_file(sfm / "sfm_shape_3448.bin").substr(0, 5000));
+  EXPECT_NE(error_of([&] { io::read_sfm_shape(bad); }).find("short.bin"), std::string::npos);
 }
