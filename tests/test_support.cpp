@@ -1,6 +1,9 @@
 #include "test_support.h"
 
 #include "core/error.h"
+#include "io/subject.h"
+#include "rig/build.h"
+#include <map>
 
 #include <array>
 #include <cstdio>
@@ -87,37 +90,48 @@ Mesh grid_mesh(int n) {
   return m;
 }
 
-fs::path sample_subject() {
+fs::path sample_subject(unsigned seed) {
   // Generated once and reused by later test processes while the CLI binary is unchanged
   // (ctest runs each test in its own process). A lock file serialises the check, so
   // parallel tests never read a subject another process is still writing.
-  static fs::path dir = fs::path(FACERIG_BINARY_DIR) / "test-data" / "sample-seed1";
-  static std::once_flag once;
-  std::call_once(once, [] {
-    std::error_code ec;
-    fs::create_directories(dir.parent_path(), ec);
-    const int lock = ::open((dir.parent_path() / ".sample.lock").c_str(), O_CREAT | O_RDWR, 0644);
-    if (lock >= 0) ::flock(lock, LOCK_EX);
-    const auto stamp_of_cli = std::to_string(fs::last_write_time(FACERIG_CLI, ec).time_since_epoch().count());
-    std::string old;
-    {
-      std::ifstream in(dir / ".cli-stamp");
-      std::getline(in, old);
-    }
-    if (old != stamp_of_cli || !fs::exists(dir / "subject.json", ec)) {
-      fs::remove_all(dir, ec);
-      const CliResult r = run_cli("sample --quiet --seed 1 -o '" + dir.string() + "'");
-      if (r.exit_code != 0)
-        ADD_FAILURE() << "facerig sample failed: " << r.output;
-      else
-        std::ofstream(dir / ".cli-stamp") << stamp_of_cli << "\n";
-    }
-    if (lock >= 0) {
-      ::flock(lock, LOCK_UN);
-      ::close(lock);
-    }
-  });
+  static std::mutex mutex;
+  static std::map<unsigned, fs::path> made;
+  const std::lock_guard guard(mutex);
+  if (auto it = made.find(seed); it != made.end()) return it->second;
+  const fs::path dir = fs::path(FACERIG_BINARY_DIR) / "test-data" / ("sample-seed" + std::to_string(seed));
+  std::error_code ec;
+  fs::create_directories(dir.parent_path(), ec);
+  const int lock = ::open((dir.parent_path() / ".sample.lock").c_str(), O_CREAT | O_RDWR, 0644);
+  if (lock >= 0) ::flock(lock, LOCK_EX);
+  const auto stamp_of_cli = std::to_string(fs::last_write_time(FACERIG_CLI, ec).time_since_epoch().count());
+  std::string old;
+  {
+    std::ifstream in(dir / ".cli-stamp");
+    std::getline(in, old);
+  }
+  if (old != stamp_of_cli || !fs::exists(dir / "subject.json", ec)) {
+    fs::remove_all(dir, ec);
+    const CliResult r = run_cli("sample --quiet --seed " + std::to_string(seed) + " -o '" + dir.string() + "'");
+    if (r.exit_code != 0)
+      ADD_FAILURE() << "facerig sample failed: " << r.output;
+    else
+      std::ofstream(dir / ".cli-stamp") << stamp_of_cli << "\n";
+  }
+  if (lock >= 0) {
+    ::flock(lock, LOCK_UN);
+    ::close(lock);
+  }
+  made[seed] = dir;
   return dir;
+}
+
+const rig::Rig& sample_rig(unsigned seed) {
+  static std::mutex mutex;
+  static std::map<unsigned, rig::Rig> rigs;
+  const std::lock_guard guard(mutex);
+  auto it = rigs.find(seed);
+  if (it == rigs.end()) it = rigs.emplace(seed, rig::build_rig(io::read_subject(sample_subject(seed))).rig).first;
+  return it->second;
 }
 
 }  // namespace facerig::test

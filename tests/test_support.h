@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/mesh.h"
+#include "rig/rig.h"
 
 namespace facerig::test {
 
@@ -35,8 +36,11 @@ std::string error_of(const std::function<void()>& f);
 /// colours, an 8x8 RGB texture, and one morph target "bump".
 Mesh grid_mesh(int n = 6);
 
-/// The sample subject (`facerig sample --seed 1`), generated once per test run.
-std::filesystem::path sample_subject();
+/// A sample subject (`facerig sample --seed N`), generated once per test run.
+std::filesystem::path sample_subject(unsigned seed = 1);
+
+/// The rig built from sample_subject(seed), once per test process.
+const rig::Rig& sample_rig(unsigned seed = 1);
 
 }  // namespace facerig::test
 

@@ -12,7 +12,6 @@
 #include "render/sheet.h"
 #include "rig/build.h"
 #include "rig/rig.h"
-#include "sample/sample_face.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -20,19 +19,6 @@ using namespace facerig;
 using facerig::test::error_of;
 
 namespace {
-const rig::Rig& person(unsigned seed) {
-  static std::map<unsigned, rig::Rig> rigs;
-  if (!rigs.count(seed)) {
-    fs::path dir = seed == 1 ? test::sample_subject() : test::scratch("caricature_person" + std::to_string(seed));
-    if (seed != 1) {
-      sample::SampleOptions o;
-      o.seed = seed;
-      sample::write_sample_subject(dir, o);
-    }
-    rigs[seed] = rig::build_rig(io::read_subject(dir)).rig;
-  }
-  return rigs[seed];
-}
 double worst(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).rowwise().norm().maxCoeff(); }
 Mesh moved(const Mesh& m) {  // the same face turned 20 degrees and moved: alignment must undo it
   Mesh out = m;
@@ -43,7 +29,7 @@ Mesh moved(const Mesh& m) {  // the same face turned 20 degrees and moved: align
 }  // namespace
 
 TEST(Caricature, AveragingOneFaceReturnsIt) {
-  const Mesh& face = person(1).neutral;
+  const Mesh& face = test::sample_rig(1).neutral;
   const auto avg = caricature::average_faces({face}, {"one"});
   EXPECT_LT(worst(avg.mesh.V, face.V), 1e-9);
   EXPECT_TRUE(avg.deviations.empty());
@@ -51,7 +37,7 @@ TEST(Caricature, AveragingOneFaceReturnsIt) {
 }
 
 TEST(Caricature, AverageOfAFaceAndItsMovedCopyIsTheFaceWithItsTexture) {
-  const Mesh& face = person(1).neutral;
+  const Mesh& face = test::sample_rig(1).neutral;
   caricature::AverageOptions o;
   o.texture_size = 256;
   const auto avg = caricature::average_faces({face, moved(face)}, {"a", "b"}, o);
@@ -64,9 +50,9 @@ TEST(Caricature, AverageOfAFaceAndItsMovedCopyIsTheFaceWithItsTexture) {
 }
 
 TEST(Caricature, FactorOneIsTheFaceZeroTheAverageAndDistancesScale) {
-  const Mesh& a = person(1).neutral;
-  const Mesh& b = person(2).neutral;
-  const Mesh c = person(3).neutral;
+  const Mesh& a = test::sample_rig(1).neutral;
+  const Mesh& b = test::sample_rig(2).neutral;
+  const Mesh c = test::sample_rig(3).neutral;
   const auto avg = caricature::average_faces({a, b, c}, {"s1", "s2", "s3"});
   ASSERT_EQ(avg.deviations.size(), 2u);  // three faces: two components
   const Mesh face = moved(b);            // in its own frame
@@ -95,7 +81,7 @@ TEST(Caricature, FactorOneIsTheFaceZeroTheAverageAndDistancesScale) {
 }
 
 TEST(Caricature, MismatchedTopologiesAndBadFactorsAreClearErrors) {
-  const Mesh& a = person(1).neutral;
+  const Mesh& a = test::sample_rig(1).neutral;
   const Mesh grid = test::grid_mesh();
   const auto e = error_of([&] { caricature::average_faces({a, grid}, {"s1", "grid"}); });
   EXPECT_NE(e.find("grid"), std::string::npos) << e;
@@ -111,9 +97,9 @@ TEST(Caricature, MismatchedTopologiesAndBadFactorsAreClearErrors) {
 
 TEST(CaricatureCli, AverageThenCaricatureKeepsTheRigAndDrawsTheSheet) {
   const fs::path dir = test::scratch("caricature_cli");
-  rig::write_rig(dir / "s1.glb", person(1));
-  rig::write_rig(dir / "s2.glb", person(2));
-  io::write_mesh(dir / "s3.ply", person(3).neutral);
+  rig::write_rig(dir / "s1.glb", test::sample_rig(1));
+  rig::write_rig(dir / "s2.glb", test::sample_rig(2));
+  io::write_mesh(dir / "s3.ply", test::sample_rig(3).neutral);
   auto q = [&](const std::string& f) { return std::string("'").append((dir / f).string()).append("'"); };
   auto r = test::run_cli("average " + q("s1.glb") + " " + q("s2.glb") + " " + q("s3.ply") + " --texture-size 128 -o " +
                          q("avg.glb") + " --report " + q("avg.json"));
@@ -124,8 +110,8 @@ TEST(CaricatureCli, AverageThenCaricatureKeepsTheRigAndDrawsTheSheet) {
   r = test::run_cli("caricature " + q("s2.glb") + " --average " + q("avg.glb") + " --factor 1.6 -o " + q("car.glb"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const rig::Rig car = rig::read_rig(dir / "car.glb");
-  EXPECT_EQ(car.shapes.size(), person(2).shapes.size());  // a rig stays a rig
-  EXPECT_GT(worst(car.neutral.V, person(2).neutral.V), 0.5);
+  EXPECT_EQ(car.shapes.size(), test::sample_rig(2).shapes.size());  // a rig stays a rig
+  EXPECT_GT(worst(car.neutral.V, test::sample_rig(2).neutral.V), 0.5);
   r = test::run_cli("render " + q("s2.glb") + " --sheet caricature --average " + q("avg.glb") +
                     " --pca --size 100x120 -o " + q("sheet.png"));
   ASSERT_EQ(r.exit_code, 0) << r.output;

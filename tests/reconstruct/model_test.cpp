@@ -12,7 +12,6 @@
 #include "reconstruct/model.h"
 #include "rig/build.h"
 #include "rig/rig.h"
-#include "sample/sample_face.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -21,15 +20,7 @@ using facerig::test::error_of;
 
 TEST(Model, FromFacesHasOrthogonalModesOfOneDeviationAndWritesAGlb) {
   std::vector<Mesh> faces;
-  for (unsigned seed : {1u, 2u, 3u}) {
-    const fs::path dir = seed == 1 ? test::sample_subject() : test::scratch("model_person" + std::to_string(seed));
-    if (seed != 1) {
-      sample::SampleOptions o;
-      o.seed = seed;
-      sample::write_sample_subject(dir, o);
-    }
-    faces.push_back(rig::build_rig(io::read_subject(dir)).rig.neutral);
-  }
+  for (unsigned seed : {1u, 2u, 3u}) faces.push_back(test::sample_rig(seed).neutral);
   const auto m = reconstruct::model_from_faces(faces, {"s1", "s2", "s3"});
   ASSERT_EQ(m.modes.size(), 2u);
   EXPECT_EQ(m.modes[0].name, "mode_1");

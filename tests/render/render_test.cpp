@@ -16,10 +16,6 @@ using namespace facerig;
 using facerig::test::error_of;
 
 namespace {
-const rig::Rig& sample_rig() {
-  static const rig::Rig r = rig::build_rig(io::read_subject(test::sample_subject())).rig;
-  return r;
-}
 // Fraction of pixels that differ from the white background.
 double covered(const Image& im) {
   std::size_t n = 0;
@@ -36,8 +32,8 @@ bool is_background(const Image& im, int x, int y) {
 TEST(Render, TexturedFaceCoversTheCentreInEveryView) {
   render::Renderer r(320, 240);
   SCOPED_TRACE(r.device());
-  r.set_mesh(sample_rig().neutral);
-  const auto box = bounds(sample_rig().neutral.V);
+  r.set_mesh(test::sample_rig().neutral);
+  const auto box = bounds(test::sample_rig().neutral.V);
   Image front;
   for (auto view : {render::View::front, render::View::left, render::View::right, render::View::three_quarter}) {
     const Image im = r.draw(render::frame_camera(box, view, 320.0 / 240.0));
@@ -59,7 +55,7 @@ TEST(Render, TexturedFaceCoversTheCentreInEveryView) {
 }
 
 TEST(Render, PositionsChangeThePictureAndColoursReplaceTheTexture) {
-  const rig::Rig& rig = sample_rig();
+  const rig::Rig& rig = test::sample_rig();
   render::Renderer r(200, 200);
   r.set_mesh(rig.neutral);
   const auto cam = render::frame_camera(bounds(rig.neutral.V), render::View::front, 1.0);

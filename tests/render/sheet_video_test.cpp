@@ -18,10 +18,6 @@ using namespace facerig;
 using facerig::test::error_of;
 
 namespace {
-const rig::Rig& sample_rig() {
-  static const rig::Rig r = rig::build_rig(io::read_subject(test::sample_subject())).rig;
-  return r;
-}
 bool is_background(const Image& im, int x, int y) {
   const auto* p = im.at(x, y);
   return p[0] >= 245 && p[1] >= 245 && p[2] >= 245;
@@ -41,7 +37,7 @@ TEST(RenderSheet, ExpressionsSheetIsARowPerShapeAndAColumnPerStep) {
   o.cell_width = 100;
   o.cell_height = 120;
   o.shapes = {"joy", "surprise"};
-  const Image s = render::figure_sheet(sample_rig(), render::SheetKind::expressions, o);
+  const Image s = render::figure_sheet(test::sample_rig(), render::SheetKind::expressions, o);
   // Two rows of 120 and five columns of 100, plus the labels around them.
   EXPECT_GT(s.width, 500);
   EXPECT_LT(s.width, 500 + 160);
@@ -59,7 +55,7 @@ TEST(RenderSheet, ExpressionsSheetIsARowPerShapeAndAColumnPerStep) {
 }
 
 TEST(RenderSheet, HeatmapAndVectorSheetsHaveACellPerShape) {
-  const rig::Rig& r = sample_rig();
+  const rig::Rig& r = test::sample_rig();
   render::SheetOptions o;
   o.cell_width = 120;
   o.cell_height = 140;
@@ -86,7 +82,7 @@ TEST(RenderSheet, HeatmapAndVectorSheetsHaveACellPerShape) {
 TEST(RenderVideo, FramesAndDurationMatchTheAnimationAndTheSound) {
   if (!have("ffmpeg") || !have("ffprobe")) GTEST_SKIP() << "skipped: ffmpeg/ffprobe not installed (tools/setup.sh installs them)";
   const fs::path dir = test::scratch("render_video");
-  const rig::Rig& r = sample_rig();
+  const rig::Rig& r = test::sample_rig();
   const auto anim = rig::animate(r, rig::parse_keys("0:neutral; 1:joy=1; 2:neutral"), 30, rig::Curve::linear);
   render::VideoOptions o;
   o.width = 161;  // odd: rounded up to 162
@@ -123,7 +119,7 @@ TEST(RenderVideo, FramesAndDurationMatchTheAnimationAndTheSound) {
 
 TEST(RenderCli, PicturesSheetsAndErrors) {
   const fs::path dir = test::scratch("render_cli");
-  rig::write_rig(dir / "rig.glb", sample_rig());
+  rig::write_rig(dir / "rig.glb", test::sample_rig());
   const std::string rig = std::string("'").append((dir / "rig.glb").string()).append("'");  // GCC 12: no -Wrestrict
   auto r = test::run_cli("render " + rig + " --weights joy=1 --view three-quarter --size 200x150 -o '" +
                          (dir / "joy.png").string() + "'");

@@ -15,15 +15,11 @@ using namespace facerig;
 using facerig::test::error_of;
 
 namespace {
-const rig::Rig& sample_rig() {
-  static const rig::Rig r = rig::build_rig(io::read_subject(test::sample_subject())).rig;
-  return r;
-}
 double worst(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).rowwise().norm().maxCoeff(); }
 }  // namespace
 
 TEST(RigAverage, OneRigAveragesToItself) {
-  const rig::Rig& r = sample_rig();
+  const rig::Rig& r = test::sample_rig();
   const auto avg = rig::average_rigs({r}, {"s1"});
   EXPECT_LT(worst(avg.rig.neutral.V, r.neutral.V), 1e-9);
   ASSERT_EQ(avg.rig.shapes.size(), r.shapes.size());
@@ -35,7 +31,7 @@ TEST(RigAverage, OneRigAveragesToItself) {
 }
 
 TEST(RigAverage, ScaledTurnedCopyAveragesToTheSameShapesAtTheMeanSize) {
-  const rig::Rig& a = sample_rig();
+  const rig::Rig& a = test::sample_rig();
   // b: the same person twice as large, turned 30 degrees and moved, in cm.
   rig::Rig b = a;
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.5236, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix();
@@ -61,26 +57,26 @@ TEST(RigAverage, ScaledTurnedCopyAveragesToTheSameShapesAtTheMeanSize) {
 }
 
 TEST(RigAverage, MismatchedRigsAreClearErrors) {
-  rig::Rig small = sample_rig();
+  rig::Rig small = test::sample_rig();
   small.neutral.V.conservativeResize(100, 3);
-  const auto e = error_of([&] { rig::average_rigs({sample_rig(), small}, {"s1", "odd"}); });
+  const auto e = error_of([&] { rig::average_rigs({test::sample_rig(), small}, {"s1", "odd"}); });
   EXPECT_NE(e.find("odd"), std::string::npos) << e;
   EXPECT_NE(e.find("template topology"), std::string::npos) << e;
-  rig::Rig bare = sample_rig();
+  rig::Rig bare = test::sample_rig();
   bare.shapes.clear();
   EXPECT_NE(error_of([&] { rig::average_rigs({bare}, {"bare"}); }).find("no shapes"), std::string::npos);
 }
 
 TEST(RigAverageCli, BuildAverageOfRigsWritesARigAndAReport) {
   const fs::path dir = test::scratch("rig_average_cli");
-  rig::write_rig(dir / "a.glb", sample_rig());
-  rig::write_rig(dir / "b.glb", sample_rig());
+  rig::write_rig(dir / "a.glb", test::sample_rig());
+  rig::write_rig(dir / "b.glb", test::sample_rig());
   const auto r = test::run_cli("build --average '" + (dir / "a.glb").string() + "' '" + (dir / "b.glb").string() +
                                "' -o '" + (dir / "avg.glb").string() + "' --report '" + (dir / "avg.json").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const rig::Rig avg = rig::read_rig(dir / "avg.glb");
-  EXPECT_EQ(avg.shapes.size(), sample_rig().shapes.size());
-  EXPECT_LT(worst(avg.shapes[0].D, sample_rig().shapes[0].D), 1e-5);  // float32 in the GLB
+  EXPECT_EQ(avg.shapes.size(), test::sample_rig().shapes.size());
+  EXPECT_LT(worst(avg.shapes[0].D, test::sample_rig().shapes[0].D), 1e-5);  // float32 in the GLB
   const auto j = nlohmann::json::parse(read_file(dir / "avg.json"));
   EXPECT_TRUE(j["people"].contains("a") && j["people"].contains("b")) << j.dump();
   const auto both = test::run_cli("build '" + dir.string() + "' --average '" + (dir / "a.glb").string() + "' -o '" +

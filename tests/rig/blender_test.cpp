@@ -15,7 +15,7 @@ using namespace facerig;
 TEST(RigBlender, ImportsOneShapeKeyPerShapeAtTheSamePositions) {
   if (std::system("blender --version >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "skipped: blender not installed (tools/setup.sh installs it)";
-  const rig::Rig r = rig::build_rig(io::read_subject(test::sample_subject())).rig;
+  const rig::Rig& r = test::sample_rig();
   const fs::path dir = test::scratch("rig_blender");
   rig::write_rig(dir / "rig.glb", r);
   const auto run = test::run_cli_command("blender -b --factory-startup --python '" +

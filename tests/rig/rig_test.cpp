@@ -16,15 +16,8 @@ namespace fs = std::filesystem;
 using namespace facerig;
 using facerig::test::error_of;
 
-namespace {
-const rig::BuildResult& sample_rig() {
-  static const rig::BuildResult b = rig::build_rig(io::read_subject(test::sample_subject()));
-  return b;
-}
-}  // namespace
-
 TEST(Rig, BuildsOneShapePerExpressionInTemplateTopology) {
-  const auto& r = sample_rig().rig;
+  const auto& r = test::sample_rig();
   EXPECT_EQ(r.neutral.V.rows(), 9648);
   EXPECT_EQ(r.neutral.F.rows(), 18944);
   ASSERT_EQ(r.shapes.size(), 6u);
@@ -46,7 +39,7 @@ TEST(Rig, BuildsOneShapePerExpressionInTemplateTopology) {
 }
 
 TEST(Rig, PosingIsLinearAndZeroWeightsGiveTheNeutral) {
-  const auto& r = sample_rig().rig;
+  const auto& r = test::sample_rig();
   EXPECT_TRUE(rig::pose(r, {}) == r.neutral.V);
   EXPECT_TRUE(rig::pose(r, {{"joy", 0.0}, {"fear", 0.0}}) == r.neutral.V);
   const Eigen::MatrixXd a = rig::pose(r, {{"joy", 1.0}}), b = rig::pose(r, {{"surprise", 1.0}});
@@ -57,7 +50,7 @@ TEST(Rig, PosingIsLinearAndZeroWeightsGiveTheNeutral) {
 }
 
 TEST(Rig, GlbRoundTripKeepsShapesNamesUnitsAndTexture) {
-  const auto& r = sample_rig().rig;
+  const auto& r = test::sample_rig();
   const fs::path p = test::scratch("rig_round_trip") / "sample.glb";
   rig::write_rig(p, r);
   const rig::Rig back = rig::read_rig(p);
@@ -74,7 +67,7 @@ TEST(Rig, GlbRoundTripKeepsShapesNamesUnitsAndTexture) {
 }
 
 TEST(Rig, BadWeightsAndUnknownShapesAreClearErrors) {
-  const auto& r = sample_rig().rig;
+  const auto& r = test::sample_rig();
   EXPECT_NE(error_of([&] { rig::pose(r, {{"smile", 1.0}}); }).find("no shape 'smile'"), std::string::npos);
   EXPECT_NE(error_of([&] { rig::pose(r, {{"smile", 1.0}}); }).find("joy"), std::string::npos);
   EXPECT_NE(error_of([] { rig::parse_weights("joy=0.5,fear"); }).find("'fear'"), std::string::npos);
@@ -115,7 +108,7 @@ TEST(RigCli, BuildAndPoseWriteFilesAndRefuseUnknownShapes) {
 }
 
 TEST(Rig, AnimationSamplesKeysLinearlyOrEasedAndWritesAValidGlb) {
-  const auto& r = sample_rig().rig;
+  const auto& r = test::sample_rig();
   const auto keys = rig::parse_keys("0:neutral; 1:joy=1; 2:joy=1,surprise=0.3; 3:neutral");
   ASSERT_EQ(keys.size(), 4u);
   const auto lin = rig::animate(r, keys, 30, rig::Curve::linear);

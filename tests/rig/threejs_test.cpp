@@ -17,7 +17,7 @@ TEST(RigThreeJs, GltfLoaderFindsTheMorphTargetsByNameAndTheAnimation) {
   const fs::path js = fs::path(FACERIG_SOURCE_DIR) / "tools/js";
   if (!fs::exists(js / "node_modules/three") || std::system("node --version >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "skipped: node or tools/js/node_modules/three missing (run tools/setup.sh)";
-  const rig::Rig r = rig::build_rig(io::read_subject(test::sample_subject())).rig;
+  const rig::Rig& r = test::sample_rig();
   const fs::path dir = test::scratch("rig_threejs");
   rig::write_rig(dir / "rig.glb", r);
   const auto anim = test::run_cli("animate '" + (dir / "rig.glb").string() +

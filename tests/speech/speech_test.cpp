@@ -103,13 +103,7 @@ TEST(Speech, BlinksAreSeededAndTheExpressionIsHeld) {
 }
 
 TEST(Speech, BuiltInVisemesMoveTheMouthAndCloseTheEyes) {
-  const rig::Rig r = rig::read_rig([] {
-    const fs::path dir = test::scratch("speech_rig");
-    const auto run = test::run_cli("build --quiet '" + test::sample_subject().string() + "' -o '" +
-                                   (dir / "rig.glb").string() + "'");
-    EXPECT_EQ(run.exit_code, 0) << run.output;
-    return dir / "rig.glb";
-  }());
+  const rig::Rig& r = test::sample_rig();
   const auto shapes = speech::builtin_visemes(r.neutral);
   ASSERT_EQ(shapes.size(), 15u);
   auto find = [&](const std::string& n) -> const MorphTarget& {
@@ -140,8 +134,7 @@ TEST(Speech, BuiltInVisemesMoveTheMouthAndCloseTheEyes) {
 
 TEST(SpeechCli, SpeakWritesSoundTimelineAndAnimation) {
   const fs::path dir = test::scratch("speech_cli");
-  const auto build = test::run_cli("build --quiet '" + test::sample_subject().string() + "' -o '" + (dir / "rig.glb").string() + "'");
-  ASSERT_EQ(build.exit_code, 0) << build.output;
+  rig::write_rig(dir / "rig.glb", test::sample_rig());
   auto r = test::run_cli("speak '" + (dir / "rig.glb").string() + "' 'Olá, eu sou um rosto que fala.' --lang pt-br --expression joy=0.4 -o '" +
                          (dir / "ola").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -165,9 +158,9 @@ TEST(SpeechCli, SpeakWritesSoundTimelineAndAnimation) {
 TEST(SpeechCli, VisemesFromAnotherRigAndAVideoWithTheSound) {
   if (std::system("ffmpeg -version >/dev/null 2>&1") != 0) GTEST_SKIP() << "skipped: ffmpeg not installed (tools/setup.sh installs it)";
   const fs::path dir = test::scratch("speech_video");
-  ASSERT_EQ(test::run_cli("build --quiet '" + test::sample_subject().string() + "' -o '" + (dir / "rig.glb").string() + "'").exit_code, 0);
+  rig::write_rig(dir / "rig.glb", test::sample_rig());
   // A viseme rig: the sample face with the built-in visemes, jaw opened twice as far.
-  rig::Rig v = rig::read_rig(dir / "rig.glb");
+  rig::Rig v = test::sample_rig();
   v.shapes = speech::builtin_visemes(v.neutral);
   for (auto& s : v.shapes)
     if (s.name == "viseme_aa") s.D *= 2;

@@ -15,15 +15,11 @@ using namespace facerig;
 using facerig::test::error_of;
 
 namespace {
-const rig::Rig& base_rig() {
-  static const rig::Rig r = rig::build_rig(io::read_subject(test::sample_subject())).rig;
-  return r;
-}
 double worst(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).rowwise().norm().maxCoeff(); }
 }  // namespace
 
 TEST(Transfer, OntoTheBaseItselfGivesTheBaseShapes) {
-  const rig::Rig& b = base_rig();
+  const rig::Rig& b = test::sample_rig();
   for (auto m : {transfer::Method::bbox, transfer::Method::deformation}) {
     const auto t = transfer::transfer_shapes(b, b.neutral, m);
     ASSERT_EQ(t.shapes.size(), b.shapes.size());
@@ -35,7 +31,7 @@ TEST(Transfer, OntoTheBaseItselfGivesTheBaseShapes) {
 }
 
 TEST(Transfer, OntoAScaledRotatedCopyGivesScaledRotatedShapes) {
-  const rig::Rig& b = base_rig();
+  const rig::Rig& b = test::sample_rig();
   const double s = 1.3;
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.2, 1, -0.3).normalized()).toRotationMatrix();
   Mesh copy = b.neutral;
@@ -54,7 +50,7 @@ TEST(Transfer, OntoAScaledRotatedCopyGivesScaledRotatedShapes) {
 
 TEST(Transfer, DeformationLeavesStillWhatTheShapeDoesNotMove) {
   // A shape that moves only the lower face: the forehead of another face stays put.
-  rig::Rig b = base_rig();
+  rig::Rig b = test::sample_rig();
   MorphTarget jaw{"jaw", Eigen::MatrixXd::Zero(b.neutral.V.rows(), 3)};
   const double chin_y = b.neutral.V.col(1).minCoeff();
   for (Eigen::Index i = 0; i < jaw.D.rows(); ++i)
@@ -72,7 +68,7 @@ TEST(Transfer, DeformationLeavesStillWhatTheShapeDoesNotMove) {
 
 TEST(TransferCli, ScanWithLandmarksAndRigTargets) {
   const fs::path dir = test::scratch("transfer_cli");
-  rig::write_rig(dir / "base.glb", base_rig());
+  rig::write_rig(dir / "base.glb", test::sample_rig());
   const fs::path subject = test::sample_subject();
   auto q = [&](const fs::path& f) { return std::string("'").append(f.string()).append("'"); };
   auto r = test::run_cli("transfer " + q(dir / "base.glb") + " --to " + q(subject / "neutral.ply") + " --landmarks " +
@@ -81,18 +77,18 @@ TEST(TransferCli, ScanWithLandmarksAndRigTargets) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const rig::Rig out = rig::read_rig(dir / "out.glb");
   EXPECT_EQ(out.neutral.V.rows(), 9648);
-  EXPECT_EQ(out.shapes.size(), base_rig().shapes.size());
+  EXPECT_EQ(out.shapes.size(), test::sample_rig().shapes.size());
   EXPECT_FALSE(out.neutral.texture.empty());  // the scan's own texture
   // A rig target keeps its shapes and gains the others: give it one of its own.
   rig::Rig own;
-  own.neutral = base_rig().neutral;
+  own.neutral = test::sample_rig().neutral;
   own.shapes = {{"joy", Eigen::MatrixXd::Constant(9648, 3, 1.0)}};
   rig::write_rig(dir / "own.glb", own);
   r = test::run_cli("transfer " + q(dir / "base.glb") + " --to " + q(dir / "own.glb") + " --method bbox -o " +
                     q(dir / "own-plus.glb"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const rig::Rig plus = rig::read_rig(dir / "own-plus.glb");
-  EXPECT_EQ(plus.shapes.size(), base_rig().shapes.size());
+  EXPECT_EQ(plus.shapes.size(), test::sample_rig().shapes.size());
   EXPECT_NEAR(plus.find("joy")->D(0, 0), 1.0, 1e-5);  // its own joy kept
   // Errors: a mesh of another topology without landmarks; an unknown method.
   io::write_mesh(dir / "grid.ply", test::grid_mesh());
