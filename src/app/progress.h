@@ -1,5 +1,6 @@
 // A progress counter on the terminal (stderr); silent with --quiet or when not a tty.
 #pragma once
+#include <functional>
 #include <string>
 
 namespace facerig::app {
@@ -9,7 +10,13 @@ class Progress {
   Progress(std::string label, int total, bool quiet);
   ~Progress();
   void update(int done);
-  void set_total(int total) { total_ = total; }
+  /// For library calls that report progress(done, total): the total is taken from them.
+  std::function<void(int, int)> callback() {
+    return [this](int done, int total) {
+      total_ = total;
+      update(done);
+    };
+  }
   /// Ends the line now (before printing results), not at destruction.
   void done();
 

@@ -53,7 +53,7 @@ int run_sample(const SampleArgs& a) {
   Progress progress("sample", 7, a.quiet);
   sample::SampleOptions opt;
   opt.seed = a.seed;
-  const auto written = sample::write_sample_subject(a.out, opt, [&](int done, int) { progress.update(done); });
+  const auto written = sample::write_sample_subject(a.out, opt, progress.callback());
   print_written(written);
   return 0;
 }
@@ -209,8 +209,9 @@ int run_info(const InfoArgs& a) {
     const auto p = landmarks::read_pts(a.path);
     j["points"] = p.P.rows();
     j["ibug_first"] = p.ibug.front();
-  } else if ((ext == ".glb" || ext == ".gltf") && !io::read_gltf_facerig_extras(a.path).is_null()) {
-    // A facerig GLB (a rig, an animation, a posed face): the mesh, then what facerig recorded.
+  } else if (ext == ".glb" || ext == ".gltf") {
+    // A glTF: the mesh, each morph target's size, then what facerig recorded (rig metadata,
+    // animation; nothing for other tools' files).
     const rig::Rig r = rig::read_rig(a.path);
     Mesh m = r.neutral;
     m.targets = r.shapes;
@@ -221,7 +222,7 @@ int run_info(const InfoArgs& a) {
       shapes[sh.name] = {{"mean_displacement", len.mean()}, {"max_displacement", len.maxCoeff()}};
     }
     if (!r.shapes.empty()) j["shapes"] = shapes;
-    const auto extras = io::read_gltf_facerig_extras(a.path);
+    const nlohmann::json extras = io::read_gltf_facerig_extras(a.path);
     for (const auto& [k, v] : extras.items())
       if (k != "units") j["facerig"][k] = v;
   } else {
@@ -289,7 +290,7 @@ SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, co
   correspond::CorrespondOptions opt;
   opt.steps = steps;
   auto results = correspond::correspond_subject(s, opt, trust_landmarks,
-                                                [&](int done, int) { progress.update(done); });
+                                                progress.callback());
   for (auto& c : results) {
     for (const auto& w : c.result.warnings) spdlog::warn("{}", w);
     const auto t = std::chrono::steady_clock::now();
@@ -403,7 +404,7 @@ int run_build(const BuildArgs& a) {
   Progress progress("build", int(s.captures.size()), a.quiet);
   rig::BuildOptions opt;
   opt.trust_landmarks = a.trust_landmarks;
-  const rig::BuildResult b = rig::build_rig(s, opt, [&](int done, int) { progress.update(done); });
+  const rig::BuildResult b = rig::build_rig(s, opt, progress.callback());
   rig::write_rig(a.out, b.rig);
   std::vector<fs::path> written{a.out};
   if (!a.report.empty()) {
@@ -607,7 +608,7 @@ int run_speak(const SpeakArgs& a) {
       throw file_error(a.rig, e.what());
     }
     for (auto& s : t.shapes) {
-      if (auto* own = const_cast<MorphTarget*>(r.find(s.name)))
+      if (MorphTarget* own = r.find(s.name))
         own->D = std::move(s.D);  // the given viseme set wins
       else
         r.shapes.push_back(std::move(s));
@@ -615,11 +616,15 @@ int run_speak(const SpeakArgs& a) {
   }
   // Out of the box: a rig without visemes gets the built-in ones, made on its own template.
   int builtin = 0;
-  for (auto& s : speech::builtin_visemes(r.neutral))
-    if (!r.find(s.name)) {
-      r.shapes.push_back(std::move(s));
-      ++builtin;
-    }
+  const bool complete = std::all_of(speech::viseme_names().begin(), speech::viseme_names().end(), [&](const auto& v) {
+    return v == "sil" || r.find("viseme_" + v);
+  }) && r.find("eyes_closed");
+  if (!complete)
+    for (auto& s : speech::builtin_visemes(r.neutral))
+      if (!r.find(s.name)) {
+        r.shapes.push_back(std::move(s));
+        ++builtin;
+      }
   const speech::Speech sp = speech::synthesise(text, a.lang);
   const auto cues = speech::cues_of(sp);
   speech::MotionOptions mo;
@@ -666,10 +671,7 @@ int run_speak(const SpeakArgs& a) {
     vo.fps = a.fps;
     vo.audio = wav;
     Progress progress("video", 1, a.quiet);
-    render::write_video(mp4, r, anim, vo, [&](int done, int total) {
-      progress.set_total(total);
-      progress.update(done);
-    });
+    render::write_video(mp4, r, anim, vo, progress.callback());
     progress.done();
     written.push_back(mp4);
   }
@@ -695,10 +697,7 @@ int run_model_import(const ModelArgs& a) {
   Progress progress("import", 1, a.quiet);
   const reconstruct::FaceModel m =
       !a.ict.empty() ? reconstruct::import_ict_model(a.ict, a.max_modes,
-                                                     [&](int done, int total) {
-                                                       progress.set_total(total);
-                                                       progress.update(done);
-                                                     })
+                                                     progress.callback())
                      : reconstruct::import_sfm_model(a.sfm, a.sfm_expressions, a.max_modes);
   progress.done();
   reconstruct::write_model(a.out, m);
@@ -715,15 +714,7 @@ int run_render(const RenderArgs& a) {
   if (modes > 1) throw Error("render: give --sheet or --video, not both");
   if (a.video.empty() && a.out.empty()) throw Error("render: say where the picture goes with -o IMG.png");
   if (!a.video.empty() && !a.weights.empty()) throw Error("render: --weights poses a picture; a video follows the animation");
-  const std::string ext = extension_of(a.in);
-  rig::Rig r;
-  if (ext == ".glb" || ext == ".gltf") {
-    r = rig::read_rig(a.in);
-  } else {
-    r.neutral = io::read_mesh(a.in);
-    r.shapes = std::move(r.neutral.targets);
-    r.neutral.targets.clear();
-  }
+  const rig::Rig r = read_face(a.in);
   if (!a.video.empty()) {
     const auto anim = io::read_gltf_animation(a.in);
     if (!anim) throw file_error(a.in, "has no animation of morph weights (make one with facerig animate)");
@@ -733,10 +724,7 @@ int run_render(const RenderArgs& a) {
     vo.view = view;
     vo.audio = a.audio;
     Progress progress("render", 1, a.quiet);
-    const auto res = render::write_video(a.video, r, *anim, vo, [&](int done, int total) {
-      progress.set_total(total);
-      progress.update(done);
-    });
+    const auto res = render::write_video(a.video, r, *anim, vo, progress.callback());
     progress.done();
     std::printf("wrote %s (%d frames, %.2f s at %g fps, %.0f fps rendered)\n", a.video.string().c_str(), res.frames,
                 res.seconds, a.fps, res.frames / std::max(1e-9, res.render_ms / 1000));
@@ -798,7 +786,7 @@ int run_demo(const DemoArgs& a) {
     Progress progress("   sample", 7, a.quiet);
     sample::SampleOptions opt;
     opt.seed = a.seed;
-    sample::write_sample_subject(subject_dir, opt, [&](int done, int) { progress.update(done); });
+    sample::write_sample_subject(subject_dir, opt, progress.callback());
   }
   std::printf("   wrote %s\n\n", (subject_dir / "subject.json").string().c_str());
 
@@ -918,10 +906,7 @@ int run_demo(const DemoArgs& a) {
     if (std::system("ffmpeg -version >/dev/null 2>&1") == 0) {
       const fs::path video = a.out / "animation.mp4";
       Progress progress("   video", 1, a.quiet);
-      const auto res = render::write_video(video, b.rig, anim, {}, [&](int done, int total) {
-        progress.set_total(total);
-        progress.update(done);
-      });
+      const auto res = render::write_video(video, b.rig, anim, {}, progress.callback());
       progress.done();
       std::printf("   wrote %s (%d frames, %.1f s, H.264)\n", video.string().c_str(), res.frames, res.seconds);
     } else {

@@ -1,5 +1,7 @@
 #include "rig/rig.h"
 
+#include <utility>
+
 #include <cmath>
 
 #include "core/error.h"
@@ -12,6 +14,10 @@ const MorphTarget* Rig::find(const std::string& name) const {
   for (const auto& s : shapes)
     if (s.name == name) return &s;
   return nullptr;
+}
+
+MorphTarget* Rig::find(const std::string& name) {
+  return const_cast<MorphTarget*>(std::as_const(*this).find(name));
 }
 
 Weights parse_weights(const std::string& text) {

@@ -18,6 +18,7 @@ struct Rig {
   nlohmann::json metadata = nlohmann::json::object();  // convention, sources, alignment per shape
 
   const MorphTarget* find(const std::string& name) const;
+  MorphTarget* find(const std::string& name);
 };
 
 /// Shape weights: ("joy", 0.6), ...
