@@ -8,12 +8,7 @@ SHARED=../shared
 OUT=${1:-build/eval-sim-dev}
 shift || true
 [ -d "$SHARED/data/sim-dev" ] || { echo "skipped: $SHARED/data/sim-dev not found"; exit 0; }
-# The scorer needs Debian's python3 with numpy, scipy and PIL.
-PY=/usr/bin/python3
-if ! $PY -c "import numpy, scipy, PIL" 2>/dev/null; then
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
-  $SUDO apt-get install -y -q --no-install-recommends python3-numpy python3-scipy python3-pil
-fi
+. tools/eval/python.sh  # PY: python3 with numpy, scipy, PIL
 subjects=("$@")
 if ((${#subjects[@]} == 0)); then
   for d in "$SHARED"/data/sim-dev/*/; do

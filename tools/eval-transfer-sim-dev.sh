@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 SHARED=../shared
 OUT=${1:-build/eval-transfer-sim-dev}
 [ -d "$SHARED/data/sim-dev" ] || { echo "skipped: $SHARED/data/sim-dev not found"; exit 0; }
-PY=/usr/bin/python3
+. tools/eval/python.sh  # PY: python3 with numpy, scipy, PIL
 mkdir -p "$OUT"
 subjects=(ict-s001 ict-s002 sfm-s001)
 shift || true
