@@ -47,6 +47,12 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FACERIG_VISEME_
 file(READ ${FACERIG_VISEME_JSON} FACERIG_VISEME_TEXT)
 configure_file(${CMAKE_SOURCE_DIR}/cmake/viseme_table.h.in ${CMAKE_BINARY_DIR}/generated/viseme_table.h @ONLY)
 
+# Where the 68 iBUG points lie on the template, compiled in likewise.
+set(FACERIG_IBUG68_JSON ${CMAKE_SOURCE_DIR}/data/template/ibug68.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FACERIG_IBUG68_JSON})
+file(READ ${FACERIG_IBUG68_JSON} FACERIG_IBUG68_TEXT)
+configure_file(${CMAKE_SOURCE_DIR}/cmake/ibug68_layout_data.h.in ${CMAKE_BINARY_DIR}/generated/ibug68_layout_data.h @ONLY)
+
 add_library(facerig STATIC ${FACERIG_LIB_SOURCES})
 target_include_directories(facerig PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(facerig PRIVATE ${FACERIG_WARNINGS})

@@ -162,6 +162,21 @@ int main(int argc, char** argv) {
   mi->add_option("-o,--output", imp.out, "Model to write (.glb)")->required();
   mi->add_flag("--quiet", imp.quiet, "No progress output");
 
+  ReconstructArgs rec;
+  auto* rc = app.add_subcommand("reconstruct", "A 3D face from one photo and its 2D iBUG landmarks (68 or 51 points) through a face model; textured from the photo");
+  rc->add_option("photo", rec.photo, "The photo (.png .jpg)")->required();
+  rc->add_option("--landmarks", rec.landmarks, "Its landmarks, a 300-W .pts file (iBUG-68, or the 51 points without the jaw line)")->required();
+  rc->add_option("--model", rec.model, "A face model in template topology (facerig model build / model import)")->required();
+  rc->add_option("--camera", rec.camera, "orthographic (scaled, the default) or perspective (needs --focal)")->capture_default_str();
+  rc->add_option("--focal", rec.focal, "--camera perspective: the focal length in pixels");
+  rc->add_option("--sigma", rec.sigma, "Landmark noise as a share of the eye-corner distance: larger trusts the model's mean more")->capture_default_str();
+  rc->add_option("--contour-sigma", rec.contour_sigma, "The jaw line's noise relative to the inner points'")->capture_default_str();
+  rc->add_option("--max-modes", rec.max_modes, "Fit only the first N modes (default: all)");
+  rc->add_option("--texture-size", rec.texture_size, "Texture width and height in pixels")->capture_default_str();
+  rc->add_option("--report", rec.report, "Write the fit (camera, pose, coefficients, reprojection error per landmark) as JSON");
+  rc->add_option("-o,--output", rec.out, "The face to write (.glb, or .obj/.ply)")->required();
+  rc->add_flag("--quiet", rec.quiet, "No progress output");
+
   RenderArgs rend;
   auto* re = app.add_subcommand("render", "Render a mesh, rig or animation offscreen: a picture, a figure sheet or a video with sound");
   re->add_option("input", rend.in, "Mesh (.obj .ply .glb) or rig / animation (.glb)")->required();
@@ -206,6 +221,7 @@ int main(int argc, char** argv) {
     if (*mb) return run_model_build(mdl);
     if (*mi) return run_model_import(imp);
     if (*ca) return run_caricature(car);
+    if (*rc) return run_reconstruct(rec);
     if (*dm) return run_demo(demo);
   } catch (const facerig::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -33,6 +33,7 @@
 #include "render/renderer.h"
 #include "transfer/transfer.h"
 #include "reconstruct/model.h"
+#include "reconstruct/reconstruct.h"
 #include "speech/tts.h"
 #include "speech/visemes.h"
 #include "speech/builtin_visemes.h"
@@ -705,6 +706,45 @@ int run_model_import(const ModelArgs& a) {
   std::printf("%zu modes; the first moves the face by %.2f mm RMS, the last by %.2f\n", m.modes.size(),
               rms.empty() ? 0.0 : rms.front(), rms.empty() ? 0.0 : rms.back());
   print_written({a.out});
+  return 0;
+}
+
+int run_reconstruct(const ReconstructArgs& a) {
+  reconstruct::ReconstructOptions o;
+  if (a.camera == "orthographic") o.fit.camera = reconstruct::Camera::Kind::orthographic;
+  else if (a.camera == "perspective") o.fit.camera = reconstruct::Camera::Kind::perspective;
+  else throw Error("reconstruct: --camera is orthographic or perspective, not '" + a.camera + "'");
+  if (o.fit.camera == reconstruct::Camera::Kind::perspective && !(a.focal > 0))
+    throw Error("reconstruct: --camera perspective needs --focal PIXELS");
+  if (!(a.sigma > 0)) throw Error("reconstruct: --sigma must be positive");
+  if (a.texture_size < 16 || a.texture_size > 8192) throw Error("reconstruct: --texture-size must be 16..8192");
+  o.fit.focal = a.focal;
+  o.fit.sigma = a.sigma;
+  o.fit.contour_sigma_factor = a.contour_sigma;
+  o.fit.max_modes = a.max_modes;
+  o.texture_size = a.texture_size;
+  const landmarks::Points2D pts = landmarks::read_pts(a.landmarks);
+  const Image photo = read_image(a.photo);
+  const reconstruct::FaceModel model = reconstruct::read_model(a.model);
+  if (model.mean.V.rows() != 9648)
+    throw file_error(a.model, "is not in template topology (" + std::to_string(model.mean.V.rows()) + " vertices, the template 9648)");
+  const reconstruct::Reconstruction r = reconstruct::reconstruct(model, photo, pts, o, a.photo.string());
+  std::vector<fs::path> written = io::write_mesh(a.out, r.face);
+  const Eigen::VectorXd e = r.fit.errors();
+  std::printf("fitted %zu landmarks with %lld modes: reprojection %.2f px mean, %.2f px max; yaw %.1f, pitch %.1f, roll %.1f deg\n",
+              r.fit.ibug.size(), static_cast<long long>(r.fit.coefficients.size()), e.mean(), e.maxCoeff(),
+              r.fit.camera.yaw_pitch_roll().x(), r.fit.camera.yaw_pitch_roll().y(), r.fit.camera.yaw_pitch_roll().z());
+  std::printf("texture: %.0f %% from the photo, %.0f %% mirrored, %.0f %% from the mean; fit %.1f ms, texture %.0f ms\n",
+              100 * r.texture.seen, 100 * r.texture.mirrored, 100 * r.texture.filled, r.fit.ms, r.texture_ms);
+  if (!a.report.empty()) {
+    auto j = reconstruction_report(r);
+    j["photo"] = a.photo.string();
+    j["landmarks_file"] = a.landmarks.string();
+    j["model"] = a.model.string();
+    write_file_atomically(a.report, j.dump(1) + "\n");
+    written.push_back(a.report);
+  }
+  print_written(written);
   return 0;
 }
 

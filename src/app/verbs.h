@@ -118,6 +118,18 @@ struct ModelArgs {
 int run_model_build(const ModelArgs& args);
 int run_model_import(const ModelArgs& args);
 
+struct ReconstructArgs {
+  std::filesystem::path photo, landmarks, model, out, report;
+  std::string camera = "orthographic";
+  double focal = 0;        // pixels, for --camera perspective
+  double sigma = 0.02;     // landmark noise relative to the eye-corner distance
+  double contour_sigma = 3;  // the jaw line's, relative to that
+  int max_modes = -1;
+  int texture_size = 1024;
+  bool quiet = false;
+};
+int run_reconstruct(const ReconstructArgs& args);
+
 struct RenderArgs {
   std::filesystem::path in, out, video, audio;
   std::string weights, view = "front", size, sheet, shapes, factors = "0.5,1,1.5";

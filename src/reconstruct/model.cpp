@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <sstream>
 
 #include "caricature/average.h"
 #include "core/error.h"
@@ -19,6 +21,41 @@
 namespace fs = std::filesystem;
 
 namespace facerig::reconstruct {
+
+namespace {
+
+// iBUG number -> source vertex id (-1 unknown). ICT: one 0-based id per line, line k = point
+// k. eos's ibug_to_sfm.txt: TOML lines "k = id" under [landmark_mappings].
+std::array<int, 68> read_ibug_vertex_ids(const fs::path& path, bool toml) {
+  std::array<int, 68> ids;
+  ids.fill(-1);
+  std::istringstream in(read_file(path));
+  std::string line;
+  int k = 0;
+  while (std::getline(in, line)) {
+    line = line.substr(0, line.find('#'));
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line.find('[') != std::string::npos) continue;
+    if (toml) {
+      const auto eq = line.find('=');
+      if (eq == std::string::npos) continue;
+      const int n = std::stoi(line.substr(0, eq)), v = std::stoi(line.substr(eq + 1));
+      if (n >= 1 && n <= 68) ids[std::size_t(n - 1)] = v;
+    } else if (k < 68) {
+      ids[std::size_t(k++)] = std::stoi(line);
+    }
+  }
+  return ids;
+}
+
+IbugLayout ibug_from_vertex_ids(const std::array<int, 68>& ids, const Eigen::MatrixXd& source_V, const Mesh& corresponded) {
+  Eigen::MatrixX3d P = Eigen::MatrixX3d::Constant(68, 3, std::numeric_limits<double>::quiet_NaN());
+  for (int k = 0; k < 68; ++k)
+    if (ids[std::size_t(k)] >= 0 && ids[std::size_t(k)] < source_V.rows()) P.row(k) = source_V.row(ids[std::size_t(k)]);
+  const geometry::MeshQuery t(corresponded.V, corresponded.F);
+  return locate_ibug68(t, P);
+}
+
+}  // namespace
 
 std::vector<double> FaceModel::mode_rms() const {
   std::vector<double> out;
@@ -73,6 +110,8 @@ FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::functi
                        (correspond::carry_points(at, neutral.F, mode.V) - c.mesh.V) * to_mm});
     if (progress) progress(int(i + 1), int(files.size()));
   }
+  const fs::path ibug_path = dir / "ict_multipie68_landmark_vertex_indices.txt";
+  if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, false), neutral.V, c.mesh);
   m.source = "ICT-FaceKit identity modes (" + dir.string() + "), resampled into the facerig-48 template";
   return m;
 }
@@ -103,6 +142,8 @@ FaceModel import_sfm_model(const fs::path& shape, const fs::path& blendshapes, i
   if (!blendshapes.empty())
     for (const auto& b : io::read_sfm_blendshapes(blendshapes, n))
       m.expressions.push_back({b.name == "happiness" ? "joy" : b.name, correspond::carry_points(at, sfm.F, b.D)});
+  const fs::path ibug_path = shape.parent_path() / "ibug_to_sfm.txt";
+  if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, true), mean.V, c.mesh);
   m.source = "Surrey Face Model (" + shape.string() + "), resampled into the facerig-48 template";
   return m;
 }
@@ -123,7 +164,30 @@ void write_model(const fs::path& path, const FaceModel& model) {
                      {"mode_rms_mm", model.mode_rms()},
                      {"coefficients", "each mode's morph target is one standard deviation: coefficients are N(0, 1)"},
                      {"source", model.source}};
+  bool any_ibug = false;
+  for (const auto& p : model.ibug68) any_ibug = any_ibug || p.has_value();
+  if (any_ibug) extras["model"]["ibug68"] = ibug68_to_json(model.ibug68);
   io::write_glb(path, out, extras);
+}
+
+FaceModel read_model(const fs::path& path) {
+  Mesh mesh = io::read_mesh(path);
+  nlohmann::json extras;
+  if (extension_of(path) == ".glb" || extension_of(path) == ".gltf") extras = io::read_gltf_facerig_extras(path);
+  const nlohmann::json info = extras.contains("model") ? extras["model"] : nlohmann::json::object();
+  std::vector<std::string> expression_names;
+  if (info.contains("expressions") && info["expressions"].is_array()) expression_names = info["expressions"].get<std::vector<std::string>>();
+  FaceModel m;
+  for (auto& t : mesh.targets) {
+    const bool expr = std::find(expression_names.begin(), expression_names.end(), t.name) != expression_names.end();
+    (expr ? m.expressions : m.modes).push_back(std::move(t));
+  }
+  mesh.targets.clear();
+  if (m.modes.empty()) throw file_error(path, "has no modes (morph targets): make a model with facerig model build or model import");
+  m.mean = std::move(mesh);
+  m.source = info.value("source", path.string());
+  if (info.contains("ibug68")) m.ibug68 = ibug68_from_json(info["ibug68"], path.string());
+  return m;
 }
 
 }  // namespace facerig::reconstruct

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "reconstruct/ibug_layout.h"
 
 namespace facerig::reconstruct {
 
@@ -16,6 +17,7 @@ struct FaceModel {
   std::vector<MorphTarget> modes;        // "mode_1", ...: one standard deviation each
   std::vector<MorphTarget> expressions;  // blendshapes at weight 1 ("joy", ...), may be empty
   std::string source;                    // where the model came from
+  IbugLayout ibug68;                     // the source's own iBUG points, where it had them
   /// RMS displacement per vertex of each mode (mm): how much the model varies along it.
   std::vector<double> mode_rms() const;
 };
@@ -40,6 +42,11 @@ FaceModel import_ict_model(const std::filesystem::path& dir, int max_modes = 100
 /// six expressions too, named as facerig names them (happiness -> joy).
 FaceModel import_sfm_model(const std::filesystem::path& shape, const std::filesystem::path& blendshapes = {},
                            int max_modes = 100);
+
+/// Reads a model GLB written by write_model (or any GLB whose morph targets are the modes:
+/// targets named in extras.facerig.model.expressions are expressions, the rest modes).
+/// Throws naming the file when it has no modes.
+FaceModel read_model(const std::filesystem::path& path);
 
 /// Writes the GLB (metres, units in extras) with the model's description in extras.facerig.model.
 void write_model(const std::filesystem::path& path, const FaceModel& model);

@@ -1,0 +1,314 @@
+#include "reconstruct/fit.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace facerig::reconstruct {
+
+namespace {
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+// One landmark's model point as a linear function of the coefficients: X = m + B c.
+struct LinearPoint {
+  Eigen::Vector3d m;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> B;
+};
+
+LinearPoint linear_point(const FaceModel& model, int K, const TemplatePoint& p) {
+  LinearPoint lp;
+  lp.m = p.on(model.mean.V, model.mean.F).transpose();
+  lp.B.resize(3, K);
+  for (int j = 0; j < K; ++j) lp.B.col(j) = p.on(model.modes[std::size_t(j)].D, model.mean.F).transpose();
+  return lp;
+}
+
+LinearPoint linear_vertex(const FaceModel& model, int K, int v) {
+  LinearPoint lp;
+  lp.m = model.mean.V.row(v).transpose();
+  lp.B.resize(3, K);
+  for (int j = 0; j < K; ++j) lp.B.col(j) = model.modes[std::size_t(j)].D.row(v).transpose();
+  return lp;
+}
+
+// iBUG 1-6 and 12-17 move along the jaw as the head turns (the outline, not a fixed point).
+bool is_marched(int ibug) { return (ibug >= 1 && ibug <= 6) || (ibug >= 12 && ibug <= 17); }
+
+// Pixel Jacobian of the projection with respect to the camera-frame point.
+Eigen::Matrix<double, 2, 3> projection_jacobian(const Camera& cam, const Eigen::Vector3d& p) {
+  Eigen::Matrix<double, 2, 3> J = Eigen::Matrix<double, 2, 3>::Zero();
+  if (cam.kind == Camera::Kind::orthographic) {
+    J(0, 0) = cam.scale;
+    J(1, 1) = -cam.scale;
+  } else {
+    const double z = p.z();
+    J(0, 0) = -cam.focal / z;
+    J(0, 2) = cam.focal * p.x() / (z * z);
+    J(1, 1) = cam.focal / z;
+    J(1, 2) = -cam.focal * p.y() / (z * z);
+  }
+  return J;
+}
+
+}  // namespace
+
+Eigen::Vector2d Camera::project(const Eigen::Vector3d& X) const {
+  const Eigen::Vector3d p = R * X + t;
+  if (kind == Kind::orthographic) return {cx + scale * p.x(), cy - scale * p.y()};
+  return {cx + focal * p.x() / (-p.z()), cy - focal * p.y() / (-p.z())};
+}
+
+Eigen::Vector3d Camera::towards_camera(const Eigen::Vector3d& X) const {
+  if (kind == Kind::orthographic) return R.transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d centre = -R.transpose() * t;
+  return (centre - X).normalized();
+}
+
+Eigen::Vector3d Camera::yaw_pitch_roll() const {
+  const double deg = 180.0 / M_PI;
+  return {std::atan2(R(0, 2), R(2, 2)) * deg, std::asin(std::clamp(-R(1, 2), -1.0, 1.0)) * deg,
+          std::atan2(R(1, 0), R(1, 1)) * deg};
+}
+
+Eigen::MatrixXd model_shape(const FaceModel& model, const Eigen::VectorXd& c) {
+  Eigen::MatrixXd V = model.mean.V;
+  for (Eigen::Index j = 0; j < c.size(); ++j) V += c[j] * model.modes[std::size_t(j)].D;
+  return V;
+}
+
+FaceFrame face_frame(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const IbugLayout& layout) {
+  const IbugLayout full = completed(layout);
+  auto at = [&](int ibug) { return full[std::size_t(ibug - 1)]->on(V, F).transpose().eval(); };
+  const Eigen::Vector3d R = at(37), L = at(46), N = at(28), C = at(9);
+  FaceFrame f;
+  const Eigen::Vector3d x = (L - R).normalized();
+  const Eigen::Vector3d up = N - C;
+  const Eigen::Vector3d y = (up - up.dot(x) * x).normalized();
+  f.axes.col(0) = x;
+  f.axes.col(1) = y;
+  f.axes.col(2) = x.cross(y);
+  f.origin = (R + L) / 2;
+  return f;
+}
+
+FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& points, int width, int height,
+                           const FitOptions& o, const std::string& source) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int K = o.max_modes < 0 ? int(model.modes.size()) : std::min<int>(o.max_modes, int(model.modes.size()));
+  if (o.camera == Camera::Kind::perspective && !(o.focal > 0))
+    throw Error(source + ": a perspective camera needs the focal length in pixels (--focal)");
+  const IbugLayout layout = completed(model.ibug68);
+  const Eigen::Index n = points.P.rows();
+
+  FitResult r;
+  r.observed.resize(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double x = points.P(i, 0), y = points.P(i, 1);
+    if (!std::isfinite(x) || !std::isfinite(y) || x < 0 || y < 0 || x > width + 1 || y > height + 1)
+      throw Error(source + ": landmark " + std::to_string(points.ibug[std::size_t(i)]) + " (" + std::to_string(x) +
+                  ", " + std::to_string(y) + ") lies outside the " + std::to_string(width) + "x" +
+                  std::to_string(height) + " image");
+    r.observed.row(i) << x - 0.5, y - 0.5;  // 300-W is 1-based
+  }
+  r.ibug = points.ibug;
+  auto row_of = [&](int ibug) {
+    for (std::size_t i = 0; i < r.ibug.size(); ++i)
+      if (r.ibug[i] == ibug) return Eigen::Index(i);
+    return Eigen::Index(-1);
+  };
+  const Eigen::Index re = row_of(37), le = row_of(46);
+  if (re < 0 || le < 0) throw Error(source + ": the outer eye corners (iBUG 37, 46) are needed");
+  const double eye_px = (r.observed.row(re) - r.observed.row(le)).norm();
+  if (eye_px < 2) throw Error(source + ": the landmarks are degenerate (the eye corners are " + std::to_string(eye_px) + " px apart)");
+  r.sigma_px = o.sigma * eye_px;
+
+  // The fixed model points, and for each contour point the candidates of its outline: the
+  // mean's vertices in a 5 mm band across the frontal jaw line through it (perpendicular to
+  // the line, from 0.25 h inside to 0.1 h outside), and its outward direction in the model.
+  const Mesh& mean = model.mean;
+  const FaceFrame frame = face_frame(mean.V, mean.F, layout);
+  auto layout_point = [&](int ibug) { return layout[std::size_t(ibug - 1)]->on(mean.V, mean.F).transpose().eval(); };
+  const double h = (layout_point(28) - layout_point(9)).norm();
+  const Eigen::Matrix<double, 3, 2> xy = frame.axes.leftCols<2>();
+  std::vector<LinearPoint> lp(static_cast<std::size_t>(n)), fixed(static_cast<std::size_t>(n));
+  std::vector<std::vector<int>> candidates(static_cast<std::size_t>(n));
+  std::vector<Eigen::Vector3d> outward(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
+  Eigen::Matrix2Xd jaw(2, 17);
+  for (int k = 1; k <= 17; ++k) jaw.col(k - 1) = xy.transpose() * (layout_point(k) - frame.origin);
+  const Eigen::Vector2d jaw_centre = (jaw.col(0) + jaw.col(16) + jaw.col(8)) / 3;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int ib = r.ibug[std::size_t(i)];
+    fixed[std::size_t(i)] = lp[std::size_t(i)] = linear_point(model, K, *layout[std::size_t(ib - 1)]);
+    if (!is_marched(ib)) continue;
+    const int k = ib - 1;
+    const Eigen::Vector2d tg = (jaw.col(std::min(k + 1, 16)) - jaw.col(std::max(k - 1, 0))).normalized();
+    Eigen::Vector2d nrm(tg.y(), -tg.x());
+    if (nrm.dot(jaw.col(k) - jaw_centre) < 0) nrm = -nrm;
+    outward[std::size_t(i)] = xy * nrm;
+    const double depth = frame.axes.col(2).dot(layout_point(ib) - frame.origin);
+    for (Eigen::Index v = 0; v < mean.V.rows(); ++v) {
+      const Eigen::Vector3d q = mean.V.row(v).transpose() - frame.origin;
+      const Eigen::Vector2d d = xy.transpose() * q - jaw.col(k);
+      const double w = frame.axes.col(2).dot(q);
+      if (std::abs(d.dot(tg)) < 0.02 * h && d.dot(nrm) > -0.25 * h && d.dot(nrm) < 0.1 * h && w > depth - 0.1 * h &&
+          w < depth + 0.4 * h)
+        candidates[std::size_t(i)].push_back(int(v));
+    }
+  }
+
+  // Initial camera: an affine camera fitted to the mean's fixed points, made scaled-orthographic.
+  {
+    Eigen::MatrixXd A(n, 4);
+    Eigen::MatrixXd b(n, 2);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      A.row(i) << lp[std::size_t(i)].m.transpose(), 1;
+      b.row(i) << r.observed(i, 0) - width / 2.0, height / 2.0 - r.observed(i, 1);
+    }
+    const Eigen::MatrixXd X = A.colPivHouseholderQr().solve(b);  // 4 by 2
+    Eigen::Matrix<double, 2, 3> M = X.topRows(3).transpose();
+    Eigen::JacobiSVD<Eigen::Matrix<double, 2, 3>> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Matrix<double, 2, 3> rows = svd.matrixU() * Eigen::Matrix<double, 2, 3>::Identity() * svd.matrixV().transpose();
+    Camera& c = r.camera;
+    c.R.row(0) = rows.row(0);
+    c.R.row(1) = rows.row(1);
+    c.R.row(2) = rows.row(0).cross(rows.row(1));
+    c.scale = svd.singularValues().mean();
+    if (!(c.scale > 0)) throw Error(source + ": the landmarks are degenerate (no camera fits them)");
+    c.t << X(3, 0) / c.scale, X(3, 1) / c.scale, 0;
+    c.cx = width / 2.0;
+    c.cy = height / 2.0;
+    if (o.camera == Camera::Kind::perspective) {
+      c.kind = Camera::Kind::perspective;
+      c.focal = o.focal;
+      // The same image size at the face's centre: depth f / s in front of the camera.
+      const Eigen::Vector3d centre = c.R * frame.origin;
+      c.t.z() = -o.focal / c.scale - centre.z();
+    }
+  }
+
+  Eigen::VectorXd coef = Eigen::VectorXd::Zero(K);
+  r.contour_vertex.assign(std::size_t(n), -1);
+  const bool ortho = o.camera == Camera::Kind::orthographic;
+  const int P = 3 + 3 + K;  // rotation, translation (ortho: tx, ty, log scale), coefficients
+  // Per-landmark weights: the jaw line is the least precise (an outline, marked by eye).
+  Eigen::VectorXd weight(n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    weight[i] = 1 / (r.sigma_px * (r.ibug[std::size_t(i)] <= 17 ? o.contour_sigma_factor : 1.0));
+
+  auto residuals = [&](const Camera& cam, const Eigen::VectorXd& c, std::vector<LinearPoint>& pts) {
+    Eigen::VectorXd res(2 * n + K);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d X = pts[std::size_t(i)].m + pts[std::size_t(i)].B * c;
+      res.segment<2>(2 * i) = weight[i] * (cam.project(X) - r.observed.row(i).transpose());
+    }
+    res.tail(K) = c;
+    return res;
+  };
+
+  for (int round = 0; round < std::max(1, o.contour_rounds); ++round) {
+    // Landmark marching: a contour point on the side turned away from the camera is the
+    // outline of its band (the candidate outermost in the image); on the near side and at the
+    // chin it stays the model's point.
+    {
+      const Eigen::MatrixXd Vc = model_shape(model, coef);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const auto si = std::size_t(i);
+        r.contour_vertex[si] = -1;
+        lp[si] = fixed[si];
+        if (candidates[si].empty()) continue;
+        const Eigen::Vector3d X = fixed[si].m + fixed[si].B * coef;
+        if (outward[si].dot(r.camera.towards_camera(X)) >= 0) continue;
+        const Eigen::Vector2d out = (r.camera.project(X + 0.05 * h * outward[si]) - r.camera.project(X)).normalized();
+        int best = -1;
+        double best_d = -1e300;
+        for (int v : candidates[si]) {
+          const double d = r.camera.project(Vc.row(v).transpose()).dot(out);
+          if (d > best_d) best_d = d, best = v;
+        }
+        r.contour_vertex[si] = best;
+        lp[si] = linear_vertex(model, K, best);
+      }
+    }
+    double mu = 1e-3;
+    Eigen::VectorXd res = residuals(r.camera, coef, lp);
+    double cost = res.squaredNorm();
+    for (int it = 0; it < o.iterations; ++it) {
+      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2 * n + K, P);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const auto& q = lp[std::size_t(i)];
+        const Eigen::Vector3d X = q.m + q.B * coef;
+        const Eigen::Vector3d RX = r.camera.R * X;
+        const Eigen::Vector3d p = RX + r.camera.t;
+        const Eigen::Matrix<double, 2, 3> Jp = projection_jacobian(r.camera, p);
+        const double w = weight[i];
+        J.block<2, 3>(2 * i, 0) = w * Jp * (-skew(RX));
+        if (ortho) {
+          J.block<2, 2>(2 * i, 3) = w * Jp.leftCols<2>();
+          J(2 * i, 5) = w * r.camera.scale * p.x();
+          J(2 * i + 1, 5) = -w * r.camera.scale * p.y();
+        } else {
+          J.block<2, 3>(2 * i, 3) = w * Jp;
+        }
+        J.block(2 * i, 6, 2, K) = w * Jp * r.camera.R * q.B;
+      }
+      J.bottomRightCorner(K, K).setIdentity();
+      const Eigen::MatrixXd H = J.transpose() * J;
+      const Eigen::VectorXd g = J.transpose() * res;
+      bool improved = false;
+      for (int tries = 0; tries < 8 && !improved; ++tries) {
+        Eigen::MatrixXd Hd = H;
+        Hd.diagonal() += mu * H.diagonal().cwiseMax(1e-9);
+        const Eigen::VectorXd step = -Hd.ldlt().solve(g);
+        if (!step.allFinite()) break;
+        Camera cam = r.camera;
+        const Eigen::Vector3d omega = step.head<3>();
+        if (omega.norm() > 0) cam.R = Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix() * cam.R;
+        if (ortho) {
+          cam.t.x() += step[3];
+          cam.t.y() += step[4];
+          cam.scale *= std::exp(step[5]);
+        } else {
+          cam.t += step.segment<3>(3);
+        }
+        const Eigen::VectorXd c = coef + step.tail(K);
+        const Eigen::VectorXd res2 = residuals(cam, c, lp);
+        const double cost2 = res2.squaredNorm();
+        if (cost2 < cost) {
+          improved = true;
+          r.camera = cam;
+          coef = c;
+          const double gain = cost - cost2;
+          res = res2;
+          cost = cost2;
+          mu = std::max(1e-7, mu / 3);
+          if (gain < 1e-10 * cost) it = o.iterations;
+        } else {
+          mu *= 4;
+        }
+      }
+      if (!improved) break;
+    }
+  }
+
+  r.coefficients = coef;
+  r.V = model_shape(model, coef);
+  r.projected.resize(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d X = lp[std::size_t(i)].m + lp[std::size_t(i)].B * coef;
+    r.projected.row(i) = r.camera.project(X).transpose();
+  }
+  r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace facerig::reconstruct

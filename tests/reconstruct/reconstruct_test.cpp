@@ -1,0 +1,256 @@
+// Reconstruction from one photo: a face made from known coefficients and pose, its landmarks
+// projected, is recovered; the texture takes the photo's colours; bad input is refused.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <fstream>
+
+#include "core/files.h"
+#include "io/mesh_io.h"
+#include "reconstruct/model.h"
+#include "reconstruct/reconstruct.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace facerig;
+using facerig::test::error_of;
+
+namespace {
+
+// A model of the sample people: their principal components and the first person's six
+// expressions as further modes (so landmarks move a lot with the coefficients).
+const reconstruct::FaceModel& sample_model() {
+  static const reconstruct::FaceModel m = [] {
+    std::vector<Mesh> faces;
+    for (unsigned seed : {1u, 2u, 3u}) faces.push_back(test::sample_rig(seed).neutral);
+    reconstruct::FaceModel model = reconstruct::model_from_faces(faces, {"s1", "s2", "s3"});
+    for (const auto& s : test::sample_rig(1).shapes) model.modes.push_back({"mode_" + s.name, s.D});
+    model.mean.texture = {};
+    return model;
+  }();
+  return m;
+}
+
+Eigen::Matrix3d rotation(double yaw, double pitch, double roll) {
+  const double d = M_PI / 180;
+  return (Eigen::AngleAxisd(yaw * d, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(pitch * d, Eigen::Vector3d::UnitX()) *
+          Eigen::AngleAxisd(roll * d, Eigen::Vector3d::UnitZ()))
+      .toRotationMatrix();
+}
+
+// The model's iBUG points of face V seen by camera c, as a .pts file gives them (1-based).
+landmarks::Points2D project_points(const reconstruct::FaceModel& m, const Eigen::MatrixXd& V, const reconstruct::Camera& c,
+                                   bool jaw) {
+  const auto layout = reconstruct::completed(m.ibug68);
+  landmarks::Points2D p;
+  for (int k = jaw ? 1 : 18; k <= 68; ++k) {
+    const Eigen::Vector2d uv = c.project(layout[std::size_t(k - 1)]->on(V, m.mean.F).transpose());
+    p.ibug.push_back(k);
+    p.P.conservativeResize(p.P.rows() + 1, 2);
+    p.P.row(p.P.rows() - 1) << uv.x() + 0.5, uv.y() + 0.5;
+  }
+  return p;
+}
+
+double rms_distance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  return std::sqrt((A - B).rowwise().squaredNorm().mean());
+}
+
+// Distance after removing the best similarity (the fit cannot know the face's size from a
+// scaled-orthographic view: a bigger face farther away looks the same).
+double rms_after_similarity(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  const Eigen::RowVector3d ca = A.colwise().mean(), cb = B.colwise().mean();
+  const Eigen::MatrixXd a = A.rowwise() - ca, b = B.rowwise() - cb;
+  const double s = (a.array() * b.array()).sum() / a.squaredNorm();
+  return rms_distance(s * a, b);
+}
+
+}  // namespace
+
+TEST(Reconstruct, RecoversAFaceFromItsProjectedLandmarksOrthographic) {
+  const auto& m = sample_model();
+  Eigen::VectorXd truth(Eigen::Index(m.modes.size()));
+  truth << 1.2, -0.8, 0.6, 0.0, -0.5, 0.4, 0.7, -0.3;
+  const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
+  reconstruct::Camera c;
+  c.R = rotation(20, 6, -3);
+  c.t << 12, -8, 0;
+  c.scale = 2.5;
+  c.cx = c.cy = 320;
+  const auto pts = project_points(m, V, c, /*jaw=*/false);
+  ASSERT_EQ(pts.P.rows(), 51);
+  reconstruct::FitOptions o;
+  o.sigma = 0.002;  // exact landmarks
+  const auto r = reconstruct::fit_to_landmarks(m, pts, 640, 640, o, "synthetic");
+  EXPECT_LT(r.errors().mean(), 0.3);  // px
+  const double mean_error = rms_after_similarity(m.mean.V, V), fit_error = rms_after_similarity(r.V, V);
+  EXPECT_GT(mean_error, 1.0);  // mm: the true face is far from the mean ...
+  EXPECT_LT(fit_error, 0.25 * mean_error) << "mean " << mean_error << " fit " << fit_error;  // ... the fit is not
+  const Eigen::Vector3d ypr = r.camera.yaw_pitch_roll();
+  EXPECT_NEAR(ypr.x(), 20, 1.5);
+  EXPECT_NEAR(ypr.y(), 6, 1.5);
+  EXPECT_NEAR(ypr.z(), -3, 1.5);
+}
+
+TEST(Reconstruct, RecoversFaceAndPoseWithAPerspectiveCamera) {
+  const auto& m = sample_model();
+  Eigen::VectorXd truth = Eigen::VectorXd::Zero(Eigen::Index(m.modes.size()));
+  truth[0] = -1.0;
+  truth[2] = 0.9;  // joy
+  truth[6] = 0.5;
+  const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
+  reconstruct::Camera c;
+  c.kind = reconstruct::Camera::Kind::perspective;
+  c.R = rotation(-12, 3, 0);
+  c.t << 5, 10, -900;
+  c.focal = 2000;
+  c.cx = c.cy = 320;
+  // (Without the jaw line: seen in perspective, its points are the outline, not fixed points.)
+  const auto pts = project_points(m, V, c, /*jaw=*/false);
+  reconstruct::FitOptions o;
+  o.camera = reconstruct::Camera::Kind::perspective;
+  o.focal = 2000;
+  o.sigma = 0.002;
+  const auto r = reconstruct::fit_to_landmarks(m, pts, 640, 640, o, "synthetic");
+  EXPECT_LT(r.errors().mean(), 0.5);
+  // Known focal length: the size is known too, so compare directly.
+  EXPECT_LT(rms_distance(r.V, V), 0.3 * rms_distance(m.mean.V, V));
+  EXPECT_NEAR((r.camera.t - c.t).norm(), 0, 25);  // mm, mostly depth
+  EXPECT_NEAR(r.camera.yaw_pitch_roll().x(), -12, 1.5);
+  EXPECT_NEAR(r.camera.yaw_pitch_roll().y(), 3, 1.5);
+}
+
+TEST(Reconstruct, TextureTakesThePhotosColoursWhereTheFaceIsSeen) {
+  const auto& m = sample_model();
+  reconstruct::Camera c;
+  c.R = rotation(-15, 0, 0);
+  c.t << 0, 0, 0;
+  c.scale = 2.5;
+  c.cx = c.cy = 320;
+  const auto pts = project_points(m, m.mean.V, c, false);
+  // A "photo" whose colour says where each pixel is.
+  Image photo;
+  photo.width = photo.height = 640;
+  photo.channels = 3;
+  photo.pixels.resize(640 * 640 * 3);
+  for (int y = 0; y < 640; ++y)
+    for (int x = 0; x < 640; ++x) {
+      std::uint8_t* p = photo.at(x, y);
+      p[0] = std::uint8_t(x * 255 / 639);
+      p[1] = std::uint8_t(y * 255 / 639);
+      p[2] = 90;
+    }
+  reconstruct::ReconstructOptions o;
+  o.fit.sigma = 0.002;
+  o.texture_size = 512;
+  const auto r = reconstruct::reconstruct(m, photo, pts, o, "gradient.png");
+  ASSERT_EQ(r.face.texture.width, 512);
+  EXPECT_GT(r.texture.seen, 0.6);
+  EXPECT_GT(r.texture.mirrored, 0.01);  // the side turned away takes its mirror's colour
+  int checked = 0, off = 0;
+  for (Eigen::Index v = 0; v < r.face.V.rows(); v += 13) {
+    if (r.texture.visibility[v] < 1) continue;
+    const Eigen::Vector2d uv = r.fit.camera.project(r.face.V.row(v).transpose());
+    const int tx = std::clamp(int(r.face.TC(v, 0) * 512), 0, 511), ty = std::clamp(int((1 - r.face.TC(v, 1)) * 512), 0, 511);
+    const std::uint8_t* t = r.face.texture.at(tx, ty);
+    ++checked;
+    if (std::abs(t[0] - uv.x() / 639 * 255) > 6 || std::abs(t[1] - uv.y() / 639 * 255) > 6 || t[2] != 90) ++off;
+  }
+  EXPECT_GT(checked, 300);
+  EXPECT_LT(off, checked / 50) << off << " of " << checked << " seen vertices do not have their pixel's colour";
+  // A face from a photo re-loads as a textured template mesh.
+  const fs::path out = test::scratch("reconstruct-texture") / "face.glb";
+  io::write_mesh(out, r.face);
+  const Mesh back = io::read_mesh(out);
+  EXPECT_EQ(back.V.rows(), 9648);
+  EXPECT_EQ(back.texture.width, 512);
+}
+
+TEST(Reconstruct, RefusesLandmarksOutsideTheImageAndAPerspectiveWithoutFocal) {
+  const auto& m = sample_model();
+  reconstruct::Camera c;
+  c.scale = 2.5;
+  c.cx = c.cy = 320;
+  auto pts = project_points(m, m.mean.V, c, true);
+  pts.P(30, 0) = 700;
+  EXPECT_NE(error_of([&] { reconstruct::fit_to_landmarks(m, pts, 640, 640, {}, "p.png"); }).find("landmark 31"), std::string::npos);
+  EXPECT_NE(error_of([&] { reconstruct::fit_to_landmarks(m, pts, 640, 640, {}, "p.png"); }).find("outside the 640x640 image"),
+            std::string::npos);
+  reconstruct::FitOptions o;
+  o.camera = reconstruct::Camera::Kind::perspective;
+  EXPECT_NE(error_of([&] { reconstruct::fit_to_landmarks(m, project_points(m, m.mean.V, c, true), 640, 640, o, "p.png"); })
+                .find("focal"),
+            std::string::npos);
+}
+
+TEST(Reconstruct, CliWritesATexturedFaceAndAReportAndRefusesBadInput) {
+  const auto& m = sample_model();
+  const fs::path dir = test::scratch("reconstruct-cli");
+  reconstruct::write_model(dir / "model.glb", m);
+  reconstruct::Camera c;
+  c.R = rotation(10, 0, 0);
+  c.scale = 2.5;
+  c.cx = c.cy = 320;
+  const auto pts = project_points(m, m.mean.V, c, true);
+  auto write_pts = [&](const fs::path& p, const landmarks::Points2D& q, int count) {
+    std::ofstream f(p);
+    f << "version: 1\nn_points: " << count << "\n{\n";
+    for (int i = 0; i < count; ++i) f << q.P(i % q.P.rows(), 0) << " " << q.P(i % q.P.rows(), 1) << "\n";
+    f << "}\n";
+  };
+  write_pts(dir / "photo.pts", pts, 68);
+  Image photo;
+  photo.width = photo.height = 640;
+  photo.channels = 3;
+  photo.pixels.assign(640 * 640 * 3, 170);
+  write_image(dir / "photo.png", photo);
+  const std::string base = "reconstruct '" + (dir / "photo.png").string() + "' --model '" + (dir / "model.glb").string() + "'";
+  auto r = test::run_cli(base + " --landmarks '" + (dir / "photo.pts").string() + "' -o '" + (dir / "face.glb").string() +
+                         "' --report '" + (dir / "report.json").string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Mesh face = io::read_mesh(dir / "face.glb");
+  EXPECT_EQ(face.V.rows(), 9648);
+  EXPECT_FALSE(face.texture.empty());
+  const auto report = nlohmann::json::parse(read_file(dir / "report.json"));
+  EXPECT_EQ(report["landmarks"].size(), 68u);
+  EXPECT_LT(report["reprojection_px"]["mean"].get<double>(), 2.0);
+
+  // A wrong point count, landmarks outside the image, an unreadable image: errors, no file.
+  write_pts(dir / "wrong.pts", pts, 60);
+  r = test::run_cli(base + " --landmarks '" + (dir / "wrong.pts").string() + "' -o '" + (dir / "bad1.glb").string() + "'");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("60"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("wrong.pts"), std::string::npos) << r.output;
+  auto far = pts;
+  far.P.col(0).array() += 900;
+  write_pts(dir / "far.pts", far, 68);
+  r = test::run_cli(base + " --landmarks '" + (dir / "far.pts").string() + "' -o '" + (dir / "bad2.glb").string() + "'");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("outside the 640x640 image"), std::string::npos) << r.output;
+  write_file_atomically(dir / "broken.png", "not a png at all");
+  r = test::run_cli("reconstruct '" + (dir / "broken.png").string() + "' --model '" + (dir / "model.glb").string() +
+                    "' --landmarks '" + (dir / "photo.pts").string() + "' -o '" + (dir / "bad3.glb").string() + "'");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("broken.png"), std::string::npos) << r.output;
+  for (const char* f : {"bad1.glb", "bad2.glb", "bad3.glb"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
+}
+
+TEST(ReconstructShared, SimDevPhotoFitsWithinAFewPixelsAndBeatsTheMeanOnItsCoefficients) {
+  FACERIG_REQUIRE_SHARED("sim-dev/photo-ict-s001");
+  FACERIG_REQUIRE_SHARED("ict");
+  const fs::path d = test::shared_data() / "sim-dev/photo-ict-s001";
+  const auto model = reconstruct::import_ict_model(test::shared_data() / "ict", 50);
+  const auto truth = nlohmann::json::parse(read_file(d / "gt/truth.json"));
+  const auto r = reconstruct::reconstruct(model, read_image(d / "photo.png"), landmarks::read_pts(d / "photo.pts"), {},
+                                          (d / "photo.png").string());
+  EXPECT_LT(r.fit.errors().mean(), 3.0);  // px
+  EXPECT_NEAR(r.fit.camera.yaw_pitch_roll().x(), truth["pose"]["yaw_deg"].get<double>(), 4);
+  // The face the truth's first 50 coefficients make (the person uses 60; the shared copy has
+  // 50): the fit is closer to it than the mean is.
+  Eigen::VectorXd c(50);
+  for (int k = 0; k < 50; ++k) c[k] = truth["identity"]["coefficients"][std::size_t(k)].get<double>();
+  const Eigen::MatrixXd V = reconstruct::model_shape(model, c);
+  EXPECT_LT(rms_after_similarity(r.face.V, V), 0.7 * rms_after_similarity(model.mean.V, V));
+  EXPECT_GT(r.texture.seen, 0.7);
+}

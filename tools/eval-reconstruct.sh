@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Reconstruction from photos, measured. Usage: tools/eval-reconstruct.sh [OUT]  (default build/eval-reconstruct)
+# 1. Imports the two shared models (ICT-FaceKit, Surrey Face Model) into the template.
+# 2. sim-dev photo subjects: each photo reconstructed with its own model, with the scaled
+#    orthographic camera and with a perspective one at the simulator's focal length; the 3D
+#    error after similarity alignment (../shared/tools/eval/eval_surface.py) beside the
+#    model's mean face's, and the reprojection error.
+# 3. The real photos of ../shared/data/photos: reconstructed with both models; reprojection
+#    error per photo, and renders from the front and the side (OUT/photos/*.png).
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+out="${1:-$here/build/eval-reconstruct}"
+shared="$here/../shared"
+fr="$here/build/facerig"
+source "$here/tools/eval/python.sh"
+mkdir -p "$out/photos"
+[ -f "$out/ict.glb" ] || "$fr" model import --ict "$shared/data/ict" --max-modes 100 --quiet -o "$out/ict.glb" >/dev/null
+[ -f "$out/sfm.glb" ] || "$fr" model import --sfm "$shared/data/sfm/sfm_shape_3448.bin" --max-modes 100 --quiet -o "$out/sfm.glb" >/dev/null
+score() { "$PY" "$shared/tools/eval/eval_surface.py" "$1" "$2" | tail -1; }
+field() { "$PY" -c "import json,sys; print(json.loads(sys.argv[1])[sys.argv[2]])" "$1" "$2"; }
+echo "| photo | model | camera | 3D mean mm (p95) | mean face mm | lower by | reprojection px mean (max) | fit ms |"
+echo "|---|---|---|---|---|---|---|---|"
+for s in photo-ict-s001 photo-sfm-s001; do
+  d="$shared/data/sim-dev/$s"
+  m="${s#photo-}"; m="${m%%-*}"
+  base=$(score "$out/$m.glb" "$d/gt/face.gt.obj")
+  f=$("$PY" -c "import json; print(json.load(open('$d/gt/truth.json'))['camera']['fx'])")
+  for cam in orthographic perspective; do
+    extra=(); [ $cam = perspective ] && extra=(--camera perspective --focal "$f")
+    "$fr" reconstruct "$d/photo.png" --landmarks "$d/photo.pts" --model "$out/$m.glb" "${extra[@]}" --quiet \
+      -o "$out/$s-$cam.glb" --report "$out/$s-$cam.json" >/dev/null
+    r=$(score "$out/$s-$cam.glb" "$d/gt/face.gt.obj")
+    "$PY" - "$s" "$m" "$cam" "$r" "$base" "$out/$s-$cam.json" <<'PY'
+import json, sys
+s, m, cam, r, base, rep = sys.argv[1:7]
+r, base, rep = json.loads(r), json.loads(base), json.load(open(rep))
+print(f"| {s} | {m} | {cam} | {r['mean']:.3f} ({r['p95']:.2f}) | {base['mean']:.3f} | {100 * (1 - r['mean'] / base['mean']):.0f} % | "
+      f"{rep['reprojection_px']['mean']:.2f} ({rep['reprojection_px']['max']:.1f}) | {rep['fit_ms']:.1f} |")
+PY
+  done
+done
+echo
+echo "| photo | model | landmarks | reprojection px mean (max) | share of eye distance | yaw, pitch, roll | renders |"
+echo "|---|---|---|---|---|---|---|"
+photos=("$shared/data/photos/image_0010.png")
+for p in "$shared"/data/photos/celebahq/*.jpeg "$shared"/data/photos/dlib/*.jpg; do photos+=("$p"); done
+for p in "${photos[@]}"; do
+  for pts in "${p%.*}".pts "${p%.*}"_face*.pts; do
+    [ -f "$pts" ] || continue
+    name=$(basename "${pts%.pts}")
+    for m in ict sfm; do
+      "$fr" reconstruct "$p" --landmarks "$pts" --model "$out/$m.glb" --quiet -o "$out/photos/$name-$m.glb" \
+        --report "$out/photos/$name-$m.json" >/dev/null
+      case "$name" in *_face0[1-9]) continue ;; esac  # renders of the first face of each dlib photo
+      "$fr" render "$out/photos/$name-$m.glb" --view front --size 320x400 -o "$out/photos/$name-$m-front.png" >/dev/null
+      "$fr" render "$out/photos/$name-$m.glb" --view left --size 320x400 -o "$out/photos/$name-$m-side.png" >/dev/null
+    done
+    "$PY" - "$name" "$out/photos/$name" <<'PY'
+import json, sys
+name, base = sys.argv[1:3]
+for m in ('ict', 'sfm'):
+    r = json.load(open(f'{base}-{m}.json'))
+    pts = {l['ibug']: l['observed_px'] for l in r['landmarks']}
+    eye = ((pts[37][0] - pts[46][0]) ** 2 + (pts[37][1] - pts[46][1]) ** 2) ** 0.5
+    c = r['camera']
+    rend = '' if name[-7:-2] == '_face' and name[-2:] != '00' else f'{name}-{m}-front.png, -side.png'
+    print(f"| {name} | {m} | {len(pts)} | {r['reprojection_px']['mean']:.2f} ({r['reprojection_px']['max']:.1f}) | "
+          f"{100 * r['reprojection_px']['mean'] / eye:.1f} % | {c['yaw_deg']:.0f}, {c['pitch_deg']:.0f}, {c['roll_deg']:.0f} | {rend} |")
+PY
+  done
+done
