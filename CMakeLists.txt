@@ -62,12 +62,17 @@ target_link_libraries(facerig PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json 
 set_target_properties(facerig PROPERTIES OUTPUT_NAME facerig POSITION_INDEPENDENT_CODE ON)
 target_compile_definitions(facerig PUBLIC FACERIG_VERSION="${PROJECT_VERSION}")
 
+# The studio's HTTP server (cpp-httplib: its pkg-config flags, or the ABI mismatches).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
 # The CLI: one translation unit includes CLI11 (it is slow to compile).
 file(GLOB FACERIG_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp)
 add_executable(facerig_cli ${FACERIG_APP_SOURCES})
 set_target_properties(facerig_cli PROPERTIES OUTPUT_NAME facerig)
 target_compile_options(facerig_cli PRIVATE ${FACERIG_WARNINGS})
-target_link_libraries(facerig_cli PRIVATE facerig CLI11::CLI11)
+target_link_libraries(facerig_cli PRIVATE facerig CLI11::CLI11 PkgConfig::HTTPLIB)
+# The studio finds its page and three.js in the checkout unless told otherwise.
+target_compile_definitions(facerig_cli PRIVATE FACERIG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 if(FACERIG_BUILD_TESTS)
   enable_testing()

@@ -14,6 +14,8 @@ PACKAGES=(
   libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri fonts-dejavu-core ffmpeg
   # speech: text to speech with phoneme events
   libespeak-ng-dev espeak-ng-data
+  # the studio: a local HTTP server, and a real browser for its end-to-end tests
+  libcpp-httplib-dev chromium
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # fuzzing (libFuzzer and the sanitizers)
@@ -38,9 +40,10 @@ else
   echo "facerig setup: all ${#PACKAGES[@]} packages present"
 fi
 
-# The glTF validator and three.js (npm), into tools/js/node_modules.
+# The glTF validator, three.js (the studio's page serves it) and playwright-core (drives
+# Debian's chromium in the studio's tests; it never downloads a browser), into tools/js/node_modules.
 cd "$HERE/js"
-if [ ! -d node_modules/gltf-validator ] || [ ! -d node_modules/three ]; then
-  echo "facerig setup: npm install (gltf-validator, three)"
+if [ ! -d node_modules/gltf-validator ] || [ ! -d node_modules/three ] || [ ! -d node_modules/playwright-core ]; then
+  echo "facerig setup: npm install (gltf-validator, three, playwright-core)"
   npm install --no-audit --no-fund --loglevel=error
 fi

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <spdlog/spdlog.h>
 
+#include "app/studio.h"
 #include "app/verbs.h"
 #include "core/error.h"
 
@@ -177,6 +178,18 @@ int main(int argc, char** argv) {
   rc->add_option("-o,--output", rec.out, "The face to write (.glb, or .obj/.ply)")->required();
   rc->add_flag("--quiet", rec.quiet, "No progress output");
 
+  StudioArgs stu;
+  auto* su = app.add_subcommand("studio", "A local web page to play with faces: sliders, animation, typed speech, caricature, transfer, a landmark tool");
+  su->add_option("rigs", stu.rigs, "Rigs (.glb) to open; copied into the workspace");
+  su->add_option("--port", stu.port, "TCP port (0: any free one)")->capture_default_str();
+  su->add_option("--host", stu.host, "Address to listen on (only this machine by default)")->capture_default_str();
+  su->add_option("--workspace", stu.workspace, "The folder every file of the studio lives in")->capture_default_str();
+  su->add_option("--average", stu.average, "An average face (facerig average) for the caricature slider");
+  su->add_option("--max-upload-mb", stu.max_upload_mb, "Largest upload accepted")->capture_default_str();
+  su->add_option("--web", stu.web, "The page's folder (default: web/studio of the checkout)");
+  su->add_option("--three", stu.three, "three.js's npm folder (default: tools/js/node_modules/three)");
+  su->add_flag("--quiet", stu.quiet, "No progress output");
+
   RenderArgs rend;
   auto* re = app.add_subcommand("render", "Render a mesh, rig or animation offscreen: a picture, a figure sheet or a video with sound");
   re->add_option("input", rend.in, "Mesh (.obj .ply .glb) or rig / animation (.glb)")->required();
@@ -222,6 +235,7 @@ int main(int argc, char** argv) {
     if (*mi) return run_model_import(imp);
     if (*ca) return run_caricature(car);
     if (*rc) return run_reconstruct(rec);
+    if (*su) return run_studio(stu);
     if (*dm) return run_demo(demo);
   } catch (const facerig::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -65,4 +65,11 @@ std::string extension_of(const fs::path& path) {
   return ext;
 }
 
+bool is_plain_file_name(const std::string& name) {
+  if (name.empty() || name.size() > 128 || name[0] == '.') return false;
+  for (char c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) return false;
+  return name.find("..") == std::string::npos;
+}
+
 }  // namespace facerig

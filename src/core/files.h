@@ -22,4 +22,8 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view b
 /// Lower-case extension with the dot (".obj"), "" when there is none.
 std::string extension_of(const std::filesystem::path& path);
 
+/// A bare file name safe to join to a folder a client names files in: letters, digits, '.',
+/// '_', '-', not starting with '.', no "..", at most 128 characters (so no folder part).
+bool is_plain_file_name(const std::string& name);
+
 }  // namespace facerig
