@@ -33,6 +33,16 @@ int main(int argc, char** argv) {
   fi->add_option("--fill-from", from.fill_from, "A complete 68-point 'N x y z' file of another face: points the input lacks are carried over by a similarity fit and snapped to the mesh");
   fi->add_flag("--quiet", from.quiet, "No progress output");
   CheckLandmarksArgs check;
+  DetectLandmarksArgs det;
+  auto* de = lm->add_subcommand("detect", "Find the 48 landmarks on a raw scan without clicks: a face model fitted to it (coarse pose from the geometry, similarity + shape by trimmed ICP)");
+  de->add_option("scan", det.scan, "The scan (.ply .obj .glb)")->required();
+  de->add_option("--model", det.model, "A face model in template topology (facerig model import / model build)")->required();
+  de->add_option("--units", det.units, "The scan's units when its file does not say (mm, cm, dm, m)");
+  de->add_option("--max-modes", det.max_modes, "Fit only the first N modes (default: all)");
+  de->add_flag("--use-texture", det.use_texture, "Refine eye and lip points from the scan's texture (not implemented yet: refused)");
+  de->add_option("--report", det.report, "Write per-point confidence, the pose and the fit as JSON");
+  de->add_option("-o,--output", det.out, "Landmark file to write (facerig-48 JSON)")->required();
+  de->add_flag("--quiet", det.quiet, "No progress output");
   auto* ck = lm->add_subcommand("check", "Validate a facerig-48 landmark file, and that it lies on a mesh");
   ck->add_option("landmarks", check.landmarks, "facerig-48 landmark file")->required();
   ck->add_option("mesh", check.mesh, "Mesh the landmarks must lie on (within 0.05 h)");
@@ -221,6 +231,7 @@ int main(int argc, char** argv) {
     if (*s) return run_sample(sample);
     if (*fi) return run_landmarks_from_ibug68(from);
     if (*ck) return run_landmarks_check(check);
+    if (*de) return run_landmarks_detect(det);
     if (*cv) return run_convert(conv);
     if (*in) return run_info(info);
     if (*co) return run_correspond(corr);

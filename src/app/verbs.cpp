@@ -34,6 +34,7 @@
 #include "transfer/transfer.h"
 #include "reconstruct/model.h"
 #include "reconstruct/reconstruct.h"
+#include "reconstruct/detect.h"
 #include "speech/tts.h"
 #include "speech/visemes.h"
 #include "speech/builtin_visemes.h"
@@ -100,6 +101,46 @@ int run_landmarks_check(const CheckLandmarksArgs& a) {
     std::printf("all within 0.05 h of %s; farthest: %s at %.4g (%.3f h)\n", a.mesh.string().c_str(),
                 std::string(landmarks::names()[worst_i]).c_str(), worst, worst / h);
   }
+  return 0;
+}
+
+int run_landmarks_detect(const DetectLandmarksArgs& a) {
+  if (a.use_texture) throw Error("landmarks detect: --use-texture is not implemented yet (geometry only)");
+  Mesh scan = io::read_mesh(a.scan, {.load_texture = false});
+  if (scan.units.empty()) scan.units = a.units;
+  const reconstruct::FaceModel model = reconstruct::read_model(a.model);
+  if (model.mean.V.rows() != 9648)
+    throw file_error(a.model, "is not in template topology (" + std::to_string(model.mean.V.rows()) + " vertices, the template 9648)");
+  const geometry::MeshQuery q(scan.V, scan.F);
+  reconstruct::DetectOptions o;
+  o.max_modes = a.max_modes;
+  const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, q, model, o, a.scan.string());
+  double low = 1;
+  int low_i = 0;
+  for (int k = 0; k < landmarks::kCount; ++k)
+    if (r.confidence[std::size_t(k)] < low) low = r.confidence[std::size_t(k)], low_i = k;
+  nlohmann::json conf = nlohmann::json::object();
+  for (int k = 0; k < landmarks::kCount; ++k) conf[std::string(landmarks::names()[std::size_t(k)])] = std::round(r.confidence[std::size_t(k)] * 1000) / 1000;
+  landmarks::write_landmarks(a.out, r.landmarks, {{"detected_by", "facerig landmarks detect"}, {"model", a.model.filename().string()},
+                                                  {"mesh", a.scan.filename().string()}, {"confidence", conf}});
+  std::printf("detected 48 landmarks in %.0f ms: fit %.3g RMS (scan units), scale %.3f, turned %.1f deg; least sure: %s (%.2f)\n",
+              r.ms, r.fit_rms, r.pose.scale, r.pose.rotation_degrees(), std::string(landmarks::names()[std::size_t(low_i)]).c_str(), low);
+  std::vector<fs::path> written{a.out};
+  if (!a.report.empty()) {
+    nlohmann::ordered_json j;
+    j["scan"] = a.scan.string();
+    j["model"] = a.model.string();
+    j["fit_rms"] = r.fit_rms;
+    j["ms"] = r.ms;
+    j["start"] = r.start;
+    j["pose"] = {{"scale", r.pose.scale}, {"rotation_degrees", r.pose.rotation_degrees()}, {"t", {r.pose.t.x(), r.pose.t.y(), r.pose.t.z()}}};
+    j["coefficients"] = std::vector<double>(r.coefficients.data(), r.coefficients.data() + r.coefficients.size());
+    for (int k = 0; k < landmarks::kCount; ++k)
+      j["points"][std::string(landmarks::names()[std::size_t(k)])] = {{"confidence", r.confidence[std::size_t(k)]}, {"local_rms", r.local_rms[std::size_t(k)]}};
+    write_file_atomically(a.report, j.dump(1) + "\n");
+    written.push_back(a.report);
+  }
+  print_written(written);
   return 0;
 }
 

@@ -25,6 +25,15 @@ struct CheckLandmarksArgs {
 };
 int run_landmarks_check(const CheckLandmarksArgs& args);
 
+struct DetectLandmarksArgs {
+  std::filesystem::path scan, model, out, report;
+  std::string units;    // of the scan when its file does not say
+  int max_modes = -1;
+  bool use_texture = false;
+  bool quiet = false;
+};
+int run_landmarks_detect(const DetectLandmarksArgs& args);
+
 struct ConvertArgs {
   std::filesystem::path in, out;
   std::string gltf_mesh, morph_target, units;

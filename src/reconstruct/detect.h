@@ -1,0 +1,40 @@
+// Automatic landmarks: the 48 points found on a raw scan by fitting a face model in template
+// topology to it (a coarse pose from the scan's geometry, then similarity + shape
+// coefficients by trimmed ICP), read off the fitted model and snapped to the scan.
+#pragma once
+#include <array>
+#include <string>
+
+#include "align/rigid.h"
+#include "core/mesh.h"
+#include "geometry/mesh_query.h"
+#include "landmarks/facerig48.h"
+#include "reconstruct/model.h"
+
+namespace facerig::reconstruct {
+
+struct DetectOptions {
+  int iterations = 30;      // ICP rounds of the full fit
+  int max_modes = -1;       // shape modes used (-1: all)
+  double sigma_mm = 2.0;    // scan-to-model noise against the model's prior (larger: closer to the mean)
+  int sample_step = 3;      // every n-th template vertex drives the fit
+};
+
+struct DetectResult {
+  landmarks::Landmarks landmarks;          // on the scan, its units
+  std::array<double, landmarks::kCount> confidence{};  // 0..1: how well the model fits the scan around each point
+  std::array<double, landmarks::kCount> local_rms{};   // ... as the RMS scan distance there (scan units)
+  align::RigidTransform pose;              // model (mm) -> scan: scale, rotation, translation
+  Eigen::VectorXd coefficients;
+  Mesh fitted;                             // the fitted model on the scan (template topology)
+  double fit_rms = 0;                      // trimmed RMS distance model -> scan (scan units)
+  int start = -1;                          // which coarse orientation won
+  double ms = 0;
+};
+
+/// `scan` passed validate_mesh; `surface` is its query; `scan_units` its units ("" = mm).
+/// Throws facerig::Error naming `source` when no orientation fits.
+DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surface, const FaceModel& model,
+                              const DetectOptions& options, const std::string& source);
+
+}  // namespace facerig::reconstruct

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Automatic landmarks on the sim-dev scans, scored against gt/<expr>.landmarks.gt.json
+# (landmarks_material_snapped). ict-* subjects use ICT-FaceKit's model, sfm-* the Surrey Face
+# Model with its six expressions. Usage: tools/eval-detect-sim-dev.sh [OUT] (default build/eval-detect)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+here="$(cd "$(dirname "$0")/.." && pwd)"
+out="${1:-$here/build/eval-detect}"
+shared="$here/../shared"
+fr="$here/build/facerig"
+source "$here/tools/eval/python.sh"
+mkdir -p "$out"
+[ -f "$out/ict.glb" ] || "$fr" model import --ict "$shared/data/ict" --max-modes 100 --quiet -o "$out/ict.glb" >/dev/null
+[ -f "$out/sfm.glb" ] || "$fr" model import --sfm "$shared/data/sfm/sfm_shape_3448.bin" \
+  --expressions "$shared/data/sfm/expression_blendshapes_3448.bin" --max-modes 100 --quiet -o "$out/sfm.glb" >/dev/null
+echo "| subject | expression | mean mm | p95 mm | worst point | ms |"
+echo "|---|---|---|---|---|---|"
+for s in ict-s001 ict-s002 sfm-s001; do
+  m="${s%%-*}"
+  for e in neutral joy sadness fear anger surprise disgust; do
+    "$fr" landmarks detect "$shared/data/sim-dev/$s/$e.ply" --model "$out/$m.glb" --quiet \
+      -o "$out/$s-$e.json" --report "$out/$s-$e.report.json" >/dev/null
+    "$PY" - "$s" "$e" "$out/$s-$e.json" "$shared/data/sim-dev/$s/gt/$e.landmarks.gt.json" "$out/$s-$e.report.json" <<'PY'
+import json, subprocess, sys
+s, e, det, gt, rep = sys.argv[1:6]
+r = json.loads(subprocess.check_output([sys.executable, 'tools/eval/landmark_error.py', det, gt, '--json']))
+ms = json.load(open(rep))['ms']
+print(f"| {s} | {e} | {r['mean']:.2f} | {r['p95']:.2f} | {r['worst']} ({r['max']:.1f}) | {ms:.0f} |")
+PY
+  done
+done
