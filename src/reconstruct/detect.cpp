@@ -117,25 +117,29 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
         align::RigidTransform T;
         T.R = S * mf.axes.transpose();
         T.scale = unit;
-        // The nose tip: among scan points within 0.3 h of the centre's axis, the farthest out.
+        // The nose tip: among scan points within 0.5 h of the centre's axis, the farthest out.
         double best = -1e300;
         Eigen::Vector3d tip = centre.transpose();
         for (Eigen::Index i = 0; i < scan.V.rows(); ++i) {
           const Eigen::Vector3d p = scan.V.row(i).transpose() - centre.transpose();
           const double along = p.dot(n);
           const double off = (p - along * n).norm();
-          if (off < 0.3 * h_model * unit && along > best) best = along, tip = scan.V.row(i).transpose();
+          if (off < 0.5 * h_model * unit && along > best) best = along, tip = scan.V.row(i).transpose();
         }
-        T.t = tip - T.scale * (T.R * nose_model);
-        Start st{T, 1e300};
-        for (int it = 0; it < 8; ++it) {
-          const Eigen::MatrixXd Y = st.T.apply(Eigen::MatrixXd(mean.V));  // (all rows: ids index them)
-          const Matches m = match(surface, Y, coarse_ids, bound, unit);
-          if (m.vertex.size() < 50) break;
-          st.rms = m.rms;
-          st.T = align::weighted_procrustes(rows_of(mean.V, m.vertex), m.target, {}, true);
+        // The farthest-out point may be the chin or hair: also start a fifth of the face
+        // above and below it.
+        for (double shift : {0.0, 0.15, -0.15, 0.3, -0.3}) {
+          T.t = tip + shift * h_model * unit * u - T.scale * (T.R * nose_model);
+          Start st{T, 1e300};
+          for (int it = 0; it < 8; ++it) {
+            const Eigen::MatrixXd Y = st.T.apply(Eigen::MatrixXd(mean.V));  // (all rows: ids index them)
+            const Matches m = match(surface, Y, coarse_ids, bound, unit);
+            if (m.vertex.size() < 50) break;
+            st.rms = m.rms;
+            st.T = align::weighted_procrustes(rows_of(mean.V, m.vertex), m.target, {}, true);
+          }
+          starts.push_back(st);
         }
-        starts.push_back(st);
       }
   const auto best = std::min_element(starts.begin(), starts.end(), [](const Start& a, const Start& b) { return a.rms < b.rms; });
   if (best->rms > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");

@@ -48,7 +48,7 @@ try {
   page.on('response', (r) => { if (r.status() >= 400) errors.push(`${r.status()} ${r.url()}`); });
   page.on('console', (m) => { if (m.type() === 'error' && !m.text().startsWith('Failed to load resource')) errors.push(m.text().slice(0, 200)); });
   await page.goto(url);
-  await page.waitForFunction(() => window.studio && window.studio.ready, null, { timeout: 60000 });
+  await page.waitForFunction(() => window.studio && window.studio.ready, null, { timeout: 120000 });
   const shapes = await page.evaluate(() => Object.keys(window.studio.weights()));
   check(shapes.includes('joy') && shapes.length >= 6, `the rig loads with its shapes (${shapes.join(', ')})`);
   await shot(page, 'loaded');
@@ -62,10 +62,14 @@ try {
   // Speech: the server synthesises; the weights move while the sound plays.
   await page.locator('#text').fill('Hello world, this is a talking face.');
   await page.locator('#speak').click();
-  await page.waitForFunction(() => window.studio.speech && window.studio.speech.samples.length > 20, null, { timeout: 60000 });
-  await page.waitForTimeout(700);
+  // (On a loaded machine SwiftShader may draw only a few frames a second: wait for the sound
+  // to start, not for a number of frames.)
+  await page.waitForFunction(() => (window.studio.speech && window.studio.speech.samples.length > 2) ||
+    document.getElementById('status').className === 'error', null, { timeout: 120000 });
+  const said = await page.evaluate(() => document.getElementById('status').textContent);
+  check(!said.startsWith('error') && (await page.evaluate(() => !!window.studio.speech)), `speak answers (${said})`);
   await shot(page, 'speaking');
-  await page.waitForFunction(() => window.studio.speech && window.studio.speech.done, null, { timeout: 60000 });
+  await page.waitForFunction(() => window.studio.speech && window.studio.speech.done, null, { timeout: 120000 });
   const sp = await page.evaluate(() => window.studio.speech);
   check(sp.duration > 1, `speech returns audio of ${sp.duration.toFixed(2)} s and a viseme track`);
   const jaw = sp.samples.map((s) => Object.entries(s.w).filter(([n]) => n.startsWith('viseme_')).reduce((a, [, v]) => a + v, 0));
@@ -74,7 +78,7 @@ try {
 
   // Landmarks: 48 clicks on the scan at its true points.
   await page.locator('#landmark-scan').setInputFiles(scan);
-  await page.waitForFunction(() => window.studio.landmarks.scanLoaded, null, { timeout: 60000 });
+  await page.waitForFunction(() => window.studio.landmarks.scanLoaded, null, { timeout: 120000 });
   await page.waitForTimeout(300);
   const truth = JSON.parse(fs.readFileSync(truthLandmarks, 'utf8')).landmarks;
   const names = (await (await fetch(url + 'api/template')).json()).names;
@@ -82,7 +86,7 @@ try {
     const p = await page.evaluate((q) => window.studio.screenOf(q), truth[n]);
     await page.mouse.click(p.x, p.y);
   }
-  await page.waitForFunction(() => window.studio.landmarks.saved || window.studio.landmarks.error, null, { timeout: 60000 });
+  await page.waitForFunction(() => window.studio.landmarks.saved || window.studio.landmarks.error, null, { timeout: 120000 });
   const lm = await page.evaluate(() => window.studio.landmarks);
   check(lm.placed === 48 && !!lm.saved, `48 clicks place the landmarks and save ${lm.saved || lm.error}`);
   await shot(page, 'landmarks');
