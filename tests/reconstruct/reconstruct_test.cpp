@@ -10,6 +10,7 @@
 #include "io/mesh_io.h"
 #include "reconstruct/model.h"
 #include "reconstruct/reconstruct.h"
+#include "rig/rig.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -215,6 +216,15 @@ TEST(Reconstruct, CliWritesATexturedFaceAndAReportAndRefusesBadInput) {
   const auto report = nlohmann::json::parse(read_file(dir / "report.json"));
   EXPECT_EQ(report["landmarks"].size(), 68u);
   EXPECT_LT(report["reprojection_px"]["mean"].get<double>(), 2.0);
+  // The face from the photo takes a rig's expressions by transfer, like a scan.
+  rig::write_rig(dir / "rig.glb", test::sample_rig(2));
+  r = test::run_cli("transfer '" + (dir / "rig.glb").string() + "' --to '" + (dir / "face.glb").string() + "' -o '" +
+                    (dir / "face-rig.glb").string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const rig::Rig animated = rig::read_rig(dir / "face-rig.glb");
+  EXPECT_EQ(animated.shapes.size(), test::sample_rig(2).shapes.size());
+  EXPECT_GT(animated.find("joy")->D.rowwise().norm().maxCoeff(), 1.0);  // mm: it smiles
+  EXPECT_FALSE(animated.neutral.texture.empty());
 
   // A wrong point count, landmarks outside the image, an unreadable image: errors, no file.
   write_pts(dir / "wrong.pts", pts, 60);
