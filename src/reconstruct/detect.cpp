@@ -23,17 +23,19 @@ double median(std::vector<double> v) {
 struct Matches {
   std::vector<int> vertex;     // template vertex
   Eigen::MatrixXd target;      // closest scan point per match
-  double rms = 1e300;
+  double rms = 1e300;          // of the kept matches
+  double score = 1e300;        // rms charged for what was dropped (few matches fit anything)
 };
 
-// Closest scan points of the posed model vertices `ids`, trimmed: farther than
-// max(2.5 median, 1 mm) (in scan units, scaled by `unit`) or than `bound` are dropped.
+// Closest scan points of the posed model vertices `ids` (Y: their positions, row k for
+// ids[k]), trimmed: farther than max(2.5 median, 1 mm) (in scan units, scaled by `unit`) or
+// than `bound` are dropped.
 Matches match(const geometry::MeshQuery& surface, const Eigen::MatrixXd& Y, const std::vector<int>& ids, double bound,
               double unit) {
   std::vector<double> d(ids.size(), -1);
   Eigen::MatrixXd Q(Eigen::Index(ids.size()), 3);
   for (std::size_t k = 0; k < ids.size(); ++k) {
-    const auto sp = surface.closest_point(Y.row(ids[k]).transpose(), bound);
+    const auto sp = surface.closest_point(Y.row(Eigen::Index(k)).transpose(), bound);
     if (!sp) continue;
     d[k] = sp->distance;
     Q.row(Eigen::Index(k)) = sp->point.transpose();
@@ -55,8 +57,7 @@ Matches match(const geometry::MeshQuery& surface, const Eigen::MatrixXd& Y, cons
   m.target.resize(Eigen::Index(keep.size()), 3);
   for (std::size_t i = 0; i < keep.size(); ++i) m.target.row(Eigen::Index(i)) = Q.row(keep[i]);
   m.rms = std::sqrt(ss / double(std::max<std::size_t>(1, keep.size())));
-  // Few matches fit anything: charge for what was dropped.
-  m.rms *= double(ids.size()) / double(std::max<std::size_t>(1, keep.size()));
+  m.score = m.rms * double(ids.size()) / double(std::max<std::size_t>(1, keep.size()));
   return m;
 }
 
@@ -100,7 +101,22 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
 
   // Coarse starts: "out of the face" is either way along the flattest axis, "up" either way
   // along the tallest (or the widest, for scans wider than tall). Each start puts the model's
-  // nose tip on the scan point farthest out near the middle, then a few rigid ICP rounds.
+  // nose tip on the scan point farthest out near the middle (or above or below it), then a
+  // few rounds of similarity ICP.
+  // The nose tip for each way out: among scan points within 0.5 h of the centre's axis, the
+  // farthest out.
+  auto farthest_out = [&](const Eigen::Vector3d& n) {
+    double best = -1e300;
+    Eigen::Vector3d tip = centre.transpose();
+    for (Eigen::Index i = 0; i < scan.V.rows(); ++i) {
+      const Eigen::Vector3d p = scan.V.row(i).transpose() - centre.transpose();
+      const double along = p.dot(n);
+      if ((p - along * n).norm() < 0.5 * h_model * unit && along > best) best = along, tip = scan.V.row(i).transpose();
+    }
+    return tip;
+  };
+  const Eigen::Vector3d tips[2] = {farthest_out(e_flat), farthest_out(-e_flat)};
+  const Eigen::MatrixXd coarse_V = rows_of(mean.V, coarse_ids);
   struct Start {
     align::RigidTransform T;
     double rms = 1e300;
@@ -117,25 +133,16 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
         align::RigidTransform T;
         T.R = S * mf.axes.transpose();
         T.scale = unit;
-        // The nose tip: among scan points within 0.5 h of the centre's axis, the farthest out.
-        double best = -1e300;
-        Eigen::Vector3d tip = centre.transpose();
-        for (Eigen::Index i = 0; i < scan.V.rows(); ++i) {
-          const Eigen::Vector3d p = scan.V.row(i).transpose() - centre.transpose();
-          const double along = p.dot(n);
-          const double off = (p - along * n).norm();
-          if (off < 0.5 * h_model * unit && along > best) best = along, tip = scan.V.row(i).transpose();
-        }
-        // The farthest-out point may be the chin or hair: also start a fifth of the face
-        // above and below it.
+        const Eigen::Vector3d& tip = tips[sn > 0 ? 0 : 1];
+        // The farthest-out point may be the chin or hair: also start 0.15 h and 0.3 h above
+        // and below it.
         for (double shift : {0.0, 0.15, -0.15, 0.3, -0.3}) {
           T.t = tip + shift * h_model * unit * u - T.scale * (T.R * nose_model);
           Start st{T, 1e300};
           for (int it = 0; it < 8; ++it) {
-            const Eigen::MatrixXd Y = st.T.apply(Eigen::MatrixXd(mean.V));  // (all rows: ids index them)
-            const Matches m = match(surface, Y, coarse_ids, bound, unit);
+            const Matches m = match(surface, st.T.apply(coarse_V), coarse_ids, bound, unit);
             if (m.vertex.size() < 50) break;
-            st.rms = m.rms;
+            st.rms = m.score;
             st.T = align::weighted_procrustes(rows_of(mean.V, m.vertex), m.target, {}, true);
           }
           starts.push_back(st);
@@ -151,9 +158,9 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   Eigen::MatrixXd X = mean.V;
   const double w = 1 / (o.sigma_mm * o.sigma_mm);
   for (int it = 0; it < o.iterations; ++it) {
-    const Matches m = match(surface, T.apply(X), ids, bound, unit);
+    const Matches m = match(surface, T.apply(rows_of(X, ids)), ids, bound, unit);
     if (m.vertex.size() < 50) break;
-    r.fit_rms = m.rms * double(m.vertex.size()) / double(ids.size());
+    r.fit_rms = m.rms;
     T = align::weighted_procrustes(rows_of(X, m.vertex), m.target, {}, true);
     if (K == 0) continue;
     // Shape: the matches taken back into the model's frame; a ridge regression on the modes.

@@ -32,7 +32,8 @@ struct DetectResult {
   double ms = 0;
 };
 
-/// `scan` passed validate_mesh; `surface` is its query; `scan_units` its units ("" = mm).
+/// `scan` passed validate_mesh (its `units`, "" taken as mm, say how big the face should be);
+/// `surface` is its query.
 /// Throws facerig::Error naming `source` when no orientation fits.
 DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surface, const FaceModel& model,
                               const DetectOptions& options, const std::string& source);

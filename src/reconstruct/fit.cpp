@@ -141,7 +141,9 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   const double h = (layout_point(28) - layout_point(9)).norm();
   const Eigen::Matrix<double, 3, 2> xy = frame.axes.leftCols<2>();
   std::vector<LinearPoint> lp(static_cast<std::size_t>(n)), fixed(static_cast<std::size_t>(n));
-  std::vector<std::vector<int>> candidates(static_cast<std::size_t>(n));
+  // Each band's vertices as linear functions of the coefficients, built once: marching then
+  // costs a few hundred small products, not the whole face.
+  std::vector<std::vector<std::pair<int, LinearPoint>>> candidates(static_cast<std::size_t>(n));
   std::vector<Eigen::Vector3d> outward(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
   Eigen::Matrix2Xd jaw(2, 17);
   for (int k = 1; k <= 17; ++k) jaw.col(k - 1) = xy.transpose() * (layout_point(k) - frame.origin);
@@ -162,7 +164,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
       const double w = frame.axes.col(2).dot(q);
       if (std::abs(d.dot(tg)) < 0.02 * h && d.dot(nrm) > -0.25 * h && d.dot(nrm) < 0.1 * h && w > depth - 0.1 * h &&
           w < depth + 0.4 * h)
-        candidates[std::size_t(i)].push_back(int(v));
+        candidates[std::size_t(i)].emplace_back(int(v), linear_vertex(model, K, int(v)));
     }
   }
 
@@ -220,7 +222,6 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     // outline of its band (the candidate outermost in the image); on the near side and at the
     // chin it stays the model's point.
     {
-      const Eigen::MatrixXd Vc = model_shape(model, coef);
       for (Eigen::Index i = 0; i < n; ++i) {
         const auto si = std::size_t(i);
         r.contour_vertex[si] = -1;
@@ -229,20 +230,21 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
         const Eigen::Vector3d X = fixed[si].m + fixed[si].B * coef;
         if (outward[si].dot(r.camera.towards_camera(X)) >= 0) continue;
         const Eigen::Vector2d out = (r.camera.project(X + 0.05 * h * outward[si]) - r.camera.project(X)).normalized();
-        int best = -1;
+        const std::pair<int, LinearPoint>* best = nullptr;
         double best_d = -1e300;
-        for (int v : candidates[si]) {
-          const double d = r.camera.project(Vc.row(v).transpose()).dot(out);
-          if (d > best_d) best_d = d, best = v;
+        for (const auto& cand : candidates[si]) {
+          const double d = r.camera.project(cand.second.m + cand.second.B * coef).dot(out);
+          if (d > best_d) best_d = d, best = &cand;
         }
-        r.contour_vertex[si] = best;
-        lp[si] = linear_vertex(model, K, best);
+        r.contour_vertex[si] = best->first;
+        lp[si] = best->second;
       }
     }
     double mu = 1e-3;
     Eigen::VectorXd res = residuals(r.camera, coef, lp);
     double cost = res.squaredNorm();
-    for (int it = 0; it < o.iterations; ++it) {
+    bool converged = false;
+    for (int it = 0; it < o.iterations && !converged; ++it) {
       Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2 * n + K, P);
       for (Eigen::Index i = 0; i < n; ++i) {
         const auto& q = lp[std::size_t(i)];
@@ -291,7 +293,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
           res = res2;
           cost = cost2;
           mu = std::max(1e-7, mu / 3);
-          if (gain < 1e-10 * cost) it = o.iterations;
+          converged = gain < 1e-10 * cost;
         } else {
           mu *= 4;
         }
