@@ -20,13 +20,11 @@ Eigen::Vector3d sample(const Image& im, double u, double v) {
   const double x = std::clamp(u - 0.5, 0.0, double(im.width - 1)), y = std::clamp(v - 0.5, 0.0, double(im.height - 1));
   const int x0 = int(x), y0 = int(y), x1 = std::min(x0 + 1, im.width - 1), y1 = std::min(y0 + 1, im.height - 1);
   const double fx = x - x0, fy = y - y0;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
   auto px = [&](int xx, int yy) {
     const std::uint8_t* p = im.at(xx, yy);
     return im.channels >= 3 ? Eigen::Vector3d(p[0], p[1], p[2]) : Eigen::Vector3d(p[0], p[0], p[0]);
   };
-  c = (1 - fx) * (1 - fy) * px(x0, y0) + fx * (1 - fy) * px(x1, y0) + (1 - fx) * fy * px(x0, y1) + fx * fy * px(x1, y1);
-  return c;
+  return (1 - fx) * (1 - fy) * px(x0, y0) + fx * (1 - fy) * px(x1, y0) + (1 - fx) * fy * px(x0, y1) + fx * fy * px(x1, y1);
 }
 
 std::string mirrored_name(std::string_view name) {
@@ -41,8 +39,7 @@ std::string mirrored_name(std::string_view name) {
 
 }  // namespace
 
-std::vector<int> mirror_vertices(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
-  (void)F;
+std::vector<int> mirror_vertices(const Eigen::MatrixXd& V) {
   // Reflect x, then align the reflected landmarks (named as their mirror partners) onto the
   // face's own: the result is the face's mirror image in its own frame, whatever that frame.
   Eigen::MatrixXd M = V;
@@ -80,7 +77,7 @@ PhotoTexture texture_from_photo(const Mesh& face, const Camera& camera, const Im
     if (uv.x() < 0 || uv.y() < 0 || uv.x() > photo.width || uv.y() > photo.height) w = 0;
     out.visibility[v] = w;
   }
-  const std::vector<int> mirror = mirror_vertices(face.V, face.F);
+  const std::vector<int> mirror = mirror_vertices(face.V);
 
   // The layout: the face seen from the front of its own frame.
   Eigen::MatrixXd local = (face.V.rowwise() - frame.origin.transpose()) * frame.axes;
@@ -96,8 +93,8 @@ PhotoTexture texture_from_photo(const Mesh& face, const Camera& camera, const Im
     std::array<std::vector<double>, 3> ch;
     for (Eigen::Index v = 0; v < nv; ++v)
       if (out.visibility[v] >= 1) {
-        const Eigen::Vector3d c = sample(photo, camera.project(face.V.row(v).transpose()).x(),
-                                         camera.project(face.V.row(v).transpose()).y());
+        const Eigen::Vector2d uv = camera.project(face.V.row(v).transpose());
+        const Eigen::Vector3d c = sample(photo, uv.x(), uv.y());
         for (int k = 0; k < 3; ++k) ch[std::size_t(k)].push_back(c[k]);
       }
     if (!ch[0].empty())

@@ -11,10 +11,10 @@
 
 namespace facerig::reconstruct {
 
-/// For each vertex of a face in template topology (V #V by 3, the template's triangles F),
-/// the vertex nearest its mirror image: the face reflected, its landmark pairs (the
-/// convention's _r and _l points) swapped and aligned back onto it.
-std::vector<int> mirror_vertices(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+/// For each vertex of a face in template topology (V #V by 3; vertices 0..47 are its
+/// landmarks), the vertex nearest its mirror image: the face reflected, its landmark pairs
+/// (the convention's _r and _l points) swapped and aligned back onto it.
+std::vector<int> mirror_vertices(const Eigen::MatrixXd& V);
 
 struct PhotoTexture {
   Image image;                 // size by size RGB, top row first
