@@ -16,15 +16,15 @@ import json, struct, sys
 b = open(sys.argv[1], 'rb').read()
 n = struct.unpack('<I', b[12:16])[0]
 pts = json.loads(b[20:20 + n])['asset']['extras']['facerig']['model']['ibug68']
-pts = [pts[str(k)] for k in range(1, 69)]
+assert all(str(k) in pts for k in range(1, 69)), "ICT should give all 68 points"
 out = {"name": "ibug68-on-template", "version": 1,
-       "about": "iBUG-68 point k (1-based) = points[k-1]: a triangle of the 9648-vertex template "
+       "about": "points[\"k\"] is iBUG-68 point k (1-based): a triangle of the 9648-vertex template "
                 "(faces numbered as the four subdivision steps llLL give them) and the weights of its "
                 "corners. Located from ICT-FaceKit's 68 landmark vertices by tools/make-ibug68-layout.sh.",
        "points": pts}
 with open(sys.argv[2], 'w') as f:
     f.write('{\n')
     f.write(',\n'.join(f'  {json.dumps(k)}: {json.dumps(v)}' for k, v in out.items() if k != 'points'))
-    f.write(',\n  "points": [\n' + ',\n'.join('    ' + json.dumps(p) for p in pts) + '\n  ]\n}\n')
+    f.write(',\n  "points": {\n' + ',\n'.join(f'    "{k}": ' + json.dumps(pts[str(k)]) for k in range(1, 69)) + '\n  }\n}\n')
 print('wrote', sys.argv[2])
 PY

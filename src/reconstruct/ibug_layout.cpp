@@ -53,32 +53,23 @@ nlohmann::json ibug68_to_json(const IbugLayout& layout) {
 }
 
 IbugLayout ibug68_from_json(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) throw Error(source + ": the iBUG layout must be an object keyed by iBUG number (\"1\" .. \"68\")");
   IbugLayout out;
-  auto take = [&](std::size_t k, const nlohmann::json& e) {
-    if (e.is_null()) return;
+  for (const auto& [key, e] : j.items()) {
+    int k = 0;
+    try {
+      k = std::stoi(key);
+    } catch (const std::exception&) {
+      k = 0;
+    }
+    if (k < 1 || k > 68) throw Error(source + ": '" + key + "' is not an iBUG number 1..68");
     if (!e.is_object() || !e.contains("face") || !e.contains("bary") || !e["bary"].is_array() || e["bary"].size() != 3)
-      throw Error(source + ": iBUG point " + std::to_string(k + 1) + " needs \"face\" and three \"bary\" weights");
+      throw Error(source + ": iBUG point " + key + " needs \"face\" and three \"bary\" weights");
     TemplatePoint p;
     p.face = e["face"].get<int>();
     for (int i = 0; i < 3; ++i) p.bary[i] = e["bary"][std::size_t(i)].get<double>();
-    if (p.face < 0 || !p.bary.allFinite()) throw Error(source + ": iBUG point " + std::to_string(k + 1) + " is not a valid surface point");
-    out[k] = p;
-  };
-  if (j.is_array() && j.size() == 68) {
-    for (std::size_t k = 0; k < 68; ++k) take(k, j[k]);
-  } else if (j.is_object()) {
-    for (const auto& [key, e] : j.items()) {
-      int k = 0;
-      try {
-        k = std::stoi(key);
-      } catch (const std::exception&) {
-        k = 0;
-      }
-      if (k < 1 || k > 68) throw Error(source + ": '" + key + "' is not an iBUG number 1..68");
-      take(std::size_t(k - 1), e);
-    }
-  } else {
-    throw Error(source + ": the iBUG layout is neither 68 entries nor an object keyed by iBUG number");
+    if (p.face < 0 || !p.bary.allFinite()) throw Error(source + ": iBUG point " + key + " is not a valid surface point");
+    out[std::size_t(k - 1)] = p;
   }
   return out;
 }

@@ -34,7 +34,8 @@ IbugLayout locate_ibug68(const geometry::MeshQuery& template_surface, const Eige
 /// Missing points of `layout` taken from template_ibug68().
 IbugLayout completed(const IbugLayout& layout);
 
-/// [{"face": f, "bary": [a, b, c]} or null] x 68, and back (throws naming `source`).
+/// {"k": {"face": f, "bary": [a, b, c]}, ...} keyed by iBUG number, the missing ones left out
+/// (glTF extras cannot hold nulls), and back (throws naming `source`).
 nlohmann::json ibug68_to_json(const IbugLayout& layout);
 IbugLayout ibug68_from_json(const nlohmann::json& j, const std::string& source);
 
