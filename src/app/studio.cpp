@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <algorithm>
@@ -73,6 +74,15 @@ std::string field(const json& j, const std::string& key) {
 void send_json(httplib::Response& r, const json& j, int status = 200) {
   r.status = status;
   r.set_content(j.dump(), "application/json");
+}
+
+// A job that writes a new rig, out/<stem>-N.glb (one job at a time), answered with its URL
+// and workspace reference.
+void make_rig(Studio& st, httplib::Response& r, const std::string& stem, const std::function<void(const fs::path&)>& job) {
+  std::lock_guard lock(st.work);
+  const std::string name = st.fresh(stem) + ".glb";
+  job(st.root / "out" / name);
+  send_json(r, {{"rig", Studio::url("out", name)}, {"ref", "out/" + name}});
 }
 
 // Every handler: HTTP errors and facerig errors become JSON messages; nothing escapes.
@@ -205,11 +215,10 @@ int run_studio(const StudioArgs& a) {
     if (!j.contains("factor") || !j["factor"].is_number()) throw HttpError{400, "missing number field \"factor\""};
     c.factor = j["factor"].get<double>();
     c.quiet = true;
-    std::lock_guard lock(st.work);
-    const std::string name = st.fresh("caricature") + ".glb";
-    c.out = st.root / "out" / name;
-    run_caricature(c);
-    send_json(r, {{"rig", Studio::url("out", name)}, {"ref", "out/" + name}});
+    make_rig(st, r, "caricature", [&](const fs::path& out) {
+      c.out = out;
+      run_caricature(c);
+    });
   }));
 
   svr.Post("/api/upload", guarded([&](const httplib::Request& q, httplib::Response& r) {
@@ -234,11 +243,10 @@ int run_studio(const StudioArgs& a) {
     if (j.contains("landmarks")) t.landmarks = st.resolve(field(j, "landmarks"));
     t.method = j.value("method", "deformation");
     t.quiet = true;
-    std::lock_guard lock(st.work);
-    const std::string name = st.fresh("transfer") + ".glb";
-    t.out = st.root / "out" / name;
-    run_transfer(t);
-    send_json(r, {{"rig", Studio::url("out", name)}, {"ref", "out/" + name}});
+    make_rig(st, r, "transfer", [&](const fs::path& out) {
+      t.out = out;
+      run_transfer(t);
+    });
   }));
 
   svr.Post("/api/landmarks", guarded([&](const httplib::Request& q, httplib::Response& r) {

@@ -43,8 +43,9 @@ function resize() {
 window.addEventListener('resize', resize);
 resize();
 
-function frame(object) {
-  const box = new THREE.Box3().setFromObject(object);
+// Frames a Box3, or an object's bounds.
+function frame(what) {
+  const box = what.isBox3 ? what : new THREE.Box3().setFromObject(what);
   const size = box.getSize(new THREE.Vector3()), centre = box.getCenter(new THREE.Vector3());
   const radius = Math.max(size.x, size.y, size.z);
   controls.target.copy(centre);
@@ -269,7 +270,9 @@ async function startLandmarks(file) {
     lm.guide = guide;
     scene.add(guide);
   }
-  frame(lm.guide ? new THREE.Group().add(scan.clone(), lm.guide.clone()) : scan);
+  const bounds = new THREE.Box3().setFromObject(scan);
+  if (lm.guide) bounds.union(new THREE.Box3().setFromObject(lm.guide));
+  frame(bounds);
   showNextLandmark();
   status(`mark the 48 points on ${file.name}`);
 }
@@ -283,7 +286,7 @@ function showNextLandmark() {
   const lm = state.landmark;
   const k = lm.points.length;
   $('landmark-undo').disabled = k === 0;
-  if (lm.guideMarker) { lm.guide && lm.guide.remove(lm.guideMarker); lm.guideMarker = null; }
+  if (lm.guideMarker) { lm.guideMarker.removeFromParent(); lm.guideMarker = null; }  // (it hangs on the guide's mesh)
   if (k >= lm.names.length) { $('landmark-next').textContent = lm.saved ? `saved ${lm.saved}` : 'saving…'; return; }
   $('landmark-next').textContent = `next: ${k + 1}/48 ${lm.names[k]}`;
   if (lm.guide) {
@@ -295,7 +298,6 @@ function showNextLandmark() {
       dot.position.copy(p);
       mesh.add(dot);
       lm.guideMarker = dot;
-      lm.guide = lm.guide;
     }
   }
 }
