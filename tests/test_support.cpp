@@ -18,6 +18,8 @@
 namespace facerig::test {
 namespace fs = std::filesystem;
 
+double worst(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) { return (A - B).rowwise().norm().maxCoeff(); }
+
 std::string error_of(const std::function<void()>& f) {
   try {
     f();

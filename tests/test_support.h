@@ -29,6 +29,9 @@ CliResult run_cli(const std::string& args);
 /// Runs any shell command line, output captured.
 CliResult run_cli_command(const std::string& command_line);
 
+/// The largest distance between corresponding rows of A and B (#V by 3 each).
+double worst(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+
 /// The message of the facerig::Error `f` throws, or "" when it throws none.
 std::string error_of(const std::function<void()>& f);
 

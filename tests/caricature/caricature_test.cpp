@@ -17,9 +17,9 @@
 namespace fs = std::filesystem;
 using namespace facerig;
 using facerig::test::error_of;
+using facerig::test::worst;
 
 namespace {
-double worst(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).rowwise().norm().maxCoeff(); }
 Mesh moved(const Mesh& m) {  // the same face turned 20 degrees and moved: alignment must undo it
   Mesh out = m;
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.35, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cstdio>
 
 #include "io/mesh_io.h"
 #include "io/subject.h"
@@ -47,6 +48,7 @@ TEST(DetectLandmarks, FindsTheFortyEightPointsOnANewPersonsScan) {
   const geometry::MeshQuery q(s.mesh.V, s.mesh.F);
   const auto r = reconstruct::detect_landmarks(s.mesh, q, people_model(), {}, "person4");
   const auto [mean, worst] = errors(r.landmarks, s.truth);
+  std::printf("detected on a new person: %.2f mm mean, %.2f mm worst\n", mean, worst);
   EXPECT_LT(mean, 2.5) << "mm";
   EXPECT_LT(worst, 6.0) << "mm";
   EXPECT_NEAR(r.pose.scale, 1.0, 0.1);
@@ -77,6 +79,7 @@ TEST(DetectLandmarks, ATurnedScanWithAHoleStillGivesThePoints) {
   const geometry::MeshQuery q(s.mesh.V, s.mesh.F);
   const auto r = reconstruct::detect_landmarks(s.mesh, q, people_model(), {}, "person4 turned");
   const auto [mean, worst] = errors(r.landmarks, s.truth);
+  std::printf("turned 30 and 10 degrees, with a hole: %.2f mm mean, %.2f mm worst\n", mean, worst);
   EXPECT_LT(mean, 3.0) << "mm";
   EXPECT_NEAR(r.pose.rotation_degrees(), 31.5, 4.0);
   // The point in the hole is the least sure of the cheeks.

@@ -175,9 +175,9 @@ TEST(Reconstruct, RefusesLandmarksOutsideTheImageAndAPerspectiveWithoutFocal) {
   c.cx = c.cy = 320;
   auto pts = project_points(m, m.mean.V, c, true);
   pts.P(30, 0) = 700;
-  EXPECT_NE(error_of([&] { reconstruct::fit_to_landmarks(m, pts, 640, 640, {}, "p.png"); }).find("landmark 31"), std::string::npos);
-  EXPECT_NE(error_of([&] { reconstruct::fit_to_landmarks(m, pts, 640, 640, {}, "p.png"); }).find("outside the 640x640 image"),
-            std::string::npos);
+  const std::string outside = error_of([&] { reconstruct::fit_to_landmarks(m, pts, 640, 640, {}, "p.png"); });
+  EXPECT_NE(outside.find("landmark 31"), std::string::npos) << outside;
+  EXPECT_NE(outside.find("outside the 640x640 image"), std::string::npos) << outside;
   reconstruct::FitOptions o;
   o.camera = reconstruct::Camera::Kind::perspective;
   EXPECT_NE(error_of([&] { reconstruct::fit_to_landmarks(m, project_points(m, m.mean.V, c, true), 640, 640, o, "p.png"); })

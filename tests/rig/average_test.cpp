@@ -14,9 +14,7 @@ namespace fs = std::filesystem;
 using namespace facerig;
 using facerig::test::error_of;
 
-namespace {
-double worst(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).rowwise().norm().maxCoeff(); }
-}  // namespace
+using facerig::test::worst;
 
 TEST(RigAverage, OneRigAveragesToItself) {
   const rig::Rig& r = test::sample_rig();

@@ -40,6 +40,9 @@ struct Server {
   }
 };
 
+// The answer's HTTP status, -1 when there was none (the server did not answer).
+int status_of(const httplib::Result& r) { return r ? r->status : -1; }
+
 std::string error_of(const httplib::Result& r) {
   if (!r) return "no answer";
   const auto j = nlohmann::json::parse(r->body, nullptr, false);
@@ -64,12 +67,10 @@ TEST(Studio, BadRequestsGetClearErrorsAndTheServerStaysUp) {
   httplib::Client c("127.0.0.1", s.port);
 
   auto rigs = c.Get("/api/rigs");
-  ASSERT_TRUE(rigs);
-  EXPECT_EQ(rigs->status, 200);
+  ASSERT_EQ(status_of(rigs), 200);
   EXPECT_NE(rigs->body.find("rigs/studio-server-rig.glb"), std::string::npos);
   auto glb = c.Get("/api/files/rigs/studio-server-rig.glb");
-  ASSERT_TRUE(glb);
-  EXPECT_EQ(glb->status, 200);
+  ASSERT_EQ(status_of(glb), 200);
   EXPECT_EQ(glb->body.substr(0, 4), "glTF");
 
   // Path traversal, in every spelling, never leaves the workspace.
@@ -82,66 +83,52 @@ TEST(Studio, BadRequestsGetClearErrorsAndTheServerStaysUp) {
     EXPECT_EQ(r->body.find("root:"), std::string::npos) << p;
   }
   auto trav = c.Post("/api/speak", R"({"rig": "rigs/../../x.glb", "text": "hi"})", "application/json");
-  ASSERT_TRUE(trav);
-  EXPECT_EQ(trav->status, 400);
+  EXPECT_EQ(status_of(trav), 400);
   EXPECT_NE(error_of(trav).find("not an allowed file name"), std::string::npos) << error_of(trav);
 
   // Malformed JSON, a missing field, an unknown rig.
   auto bad = c.Post("/api/speak", "{not json", "application/json");
-  ASSERT_TRUE(bad);
-  EXPECT_EQ(bad->status, 400);
+  EXPECT_EQ(status_of(bad), 400);
   EXPECT_NE(error_of(bad).find("malformed JSON"), std::string::npos);
   auto missing = c.Post("/api/speak", R"({"rig": "rigs/studio-server-rig.glb"})", "application/json");
-  ASSERT_TRUE(missing);
-  EXPECT_EQ(missing->status, 400);
+  EXPECT_EQ(status_of(missing), 400);
   EXPECT_NE(error_of(missing).find("\"text\""), std::string::npos);
   auto unknown = c.Post("/api/speak", R"({"rig": "rigs/nobody.glb", "text": "hi"})", "application/json");
-  ASSERT_TRUE(unknown);
-  EXPECT_EQ(unknown->status, 404);
+  EXPECT_EQ(status_of(unknown), 404);
   EXPECT_NE(error_of(unknown).find("nobody.glb"), std::string::npos);
   auto lang = c.Post("/api/speak", R"({"rig": "rigs/studio-server-rig.glb", "text": "hi", "lang": "xx-nope"})", "application/json");
-  ASSERT_TRUE(lang);
-  EXPECT_GE(lang->status, 400);
-  EXPECT_LT(lang->status, 500);
+  EXPECT_GE(status_of(lang), 400);
+  EXPECT_LT(status_of(lang), 500);
 
   // Uploads: too large, the wrong type, a bad name.
   httplib::MultipartFormDataItems big = {{"file", std::string(2 * 1024 * 1024, 'x'), "big.ply", "application/octet-stream"}};
   auto over = c.Post("/api/upload", big);
-  ASSERT_TRUE(over);
-  EXPECT_EQ(over->status, 413);
-  EXPECT_NE(error_of(over).find("larger"), std::string::npos) << over->body;
+  ASSERT_EQ(status_of(over), 413);
+  EXPECT_NE(error_of(over).find("larger"), std::string::npos) << error_of(over);
   httplib::MultipartFormDataItems exe = {{"file", "MZ...", "tool.exe", "application/octet-stream"}};
   auto type = c.Post("/api/upload", exe);
-  ASSERT_TRUE(type);
-  EXPECT_EQ(type->status, 415);
+  EXPECT_EQ(status_of(type), 415);
   httplib::MultipartFormDataItems sneaky = {{"file", "ply", "..hidden.ply", "application/octet-stream"}};
   auto name = c.Post("/api/upload", sneaky);
-  ASSERT_TRUE(name);
-  EXPECT_EQ(name->status, 400);
+  EXPECT_EQ(status_of(name), 400);
   // Landmarks that are not 48 named points, and a caricature without an average.
   httplib::MultipartFormDataItems ok = {{"file", "ply\nformat ascii 1.0\nend_header\n", "tiny.ply", "application/octet-stream"}};
   auto up = c.Post("/api/upload", ok);
-  ASSERT_TRUE(up);
-  EXPECT_EQ(up->status, 200) << up->body;
+  ASSERT_EQ(status_of(up), 200) << error_of(up);
   auto few = c.Post("/api/landmarks", R"({"scan": "uploads/tiny.ply", "points": {"chin": [0, 0, 0]}})", "application/json");
-  ASSERT_TRUE(few);
-  EXPECT_GE(few->status, 400);
-  EXPECT_LT(few->status, 500);
+  EXPECT_GE(status_of(few), 400);
+  EXPECT_LT(status_of(few), 500);
   auto car = c.Post("/api/caricature", R"({"rig": "rigs/studio-server-rig.glb", "factor": 1.5})", "application/json");
-  ASSERT_TRUE(car);
-  EXPECT_EQ(car->status, 409);
+  EXPECT_EQ(status_of(car), 409);
 
   // Still up, still right.
   auto again = c.Get("/api/rigs");
-  ASSERT_TRUE(again);
-  EXPECT_EQ(again->status, 200);
+  ASSERT_EQ(status_of(again), 200);
   auto page = c.Get("/");
-  ASSERT_TRUE(page);
-  EXPECT_EQ(page->status, 200);
+  ASSERT_EQ(status_of(page), 200);
   EXPECT_NE(page->body.find("facerig studio"), std::string::npos);
   auto three = c.Get("/three/build/three.module.js");
-  ASSERT_TRUE(three);
-  EXPECT_EQ(three->status, 200);
+  ASSERT_EQ(status_of(three), 200);
 }
 
 TEST(StudioBrowser, PageLoadsMixesSpeaksAndPlacesLandmarksInChromium) {
