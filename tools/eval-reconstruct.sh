@@ -4,7 +4,8 @@
 # 2. sim-dev photo subjects: each photo reconstructed with its own model, with the scaled
 #    orthographic camera and with a perspective one at the simulator's focal length; the 3D
 #    error after similarity alignment (../shared/tools/eval/eval_surface.py) beside the
-#    model's mean face's, and the reprojection error.
+#    model's mean face's, and the reprojection error. Below the table, the floor: the truth's
+#    own coefficients in the same model (tools/eval/oracle_face.py), scored alike.
 # 3. The real photos of ../shared/data/photos: reconstructed with both models; reprojection
 #    error per photo, and renders from the front and the side (OUT/photos/*.png).
 set -euo pipefail
@@ -17,7 +18,7 @@ mkdir -p "$out/photos"
 [ -f "$out/ict.glb" ] || "$fr" model import --ict "$shared/data/ict" --max-modes 100 --quiet -o "$out/ict.glb" >/dev/null
 [ -f "$out/sfm.glb" ] || "$fr" model import --sfm "$shared/data/sfm/sfm_shape_3448.bin" --max-modes 100 --quiet -o "$out/sfm.glb" >/dev/null
 score() { "$PY" "$shared/tools/eval/eval_surface.py" "$1" "$2" | tail -1; }
-field() { "$PY" -c "import json,sys; print(json.loads(sys.argv[1])[sys.argv[2]])" "$1" "$2"; }
+oracle=()
 echo "| photo | model | camera | 3D mean mm (p95) | mean face mm | lower by | reprojection px mean (max) | fit ms |"
 echo "|---|---|---|---|---|---|---|---|"
 for s in photo-ict-s001 photo-sfm-s001; do
@@ -25,6 +26,8 @@ for s in photo-ict-s001 photo-sfm-s001; do
   m="${s#photo-}"; m="${m%%-*}"
   base=$(score "$out/$m.glb" "$d/gt/face.gt.obj")
   f=$("$PY" -c "import json; print(json.load(open('$d/gt/truth.json'))['camera']['fx'])")
+  k=$("$PY" "$here/tools/eval/oracle_face.py" "$out/$m.glb" "$d/gt/truth.json" "$out/$s-oracle.obj")
+  oracle+=("$s: the truth's first $k coefficients in the $m model: $(score "$out/$s-oracle.obj" "$d/gt/face.gt.obj")")
   for cam in orthographic perspective; do
     extra=(); [ $cam = perspective ] && extra=(--camera perspective --focal "$f")
     "$fr" reconstruct "$d/photo.png" --landmarks "$d/photo.pts" --model "$out/$m.glb" "${extra[@]}" --quiet \
@@ -39,6 +42,8 @@ print(f"| {s} | {m} | {cam} | {r['mean']:.3f} ({r['p95']:.2f}) | {base['mean']:.
 PY
   done
 done
+echo
+printf '%s\n' "${oracle[@]}"
 echo
 echo "| photo | model | landmarks | reprojection px mean (max) | share of eye distance | yaw, pitch, roll | renders |"
 echo "|---|---|---|---|---|---|---|"
