@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Automatic landmarks on the sim-dev scans, scored against gt/<expr>.landmarks.gt.json
-# (landmarks_material_snapped). ict-* subjects use ICT-FaceKit's model, sfm-* the Surrey Face
+# (landmarks_material_snapped). ict-* subjects use ICT-FaceKit's model with its expressions, sfm-* the Surrey Face
 # Model with its six expressions. Usage: tools/eval-detect-sim-dev.sh [OUT] (default build/eval-detect)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,7 +10,7 @@ shared="$here/../shared"
 fr="$here/build/facerig"
 source "$here/tools/eval/python.sh"
 mkdir -p "$out"
-[ -f "$out/ict.glb" ] || "$fr" model import --ict "$shared/data/ict" --max-modes 100 --quiet -o "$out/ict.glb" >/dev/null
+[ -f "$out/ict.glb" ] || "$fr" model import --ict "$shared/data/ict" --expressions "$shared/data/ict/expressions" --max-modes 100 --quiet -o "$out/ict.glb" >/dev/null
 [ -f "$out/sfm.glb" ] || "$fr" model import --sfm "$shared/data/sfm/sfm_shape_3448.bin" \
   --expressions "$shared/data/sfm/expression_blendshapes_3448.bin" --max-modes 100 --quiet -o "$out/sfm.glb" >/dev/null
 echo "| subject | expression | mean mm | p95 mm | worst point | ms |"

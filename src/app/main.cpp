@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
   auto* mi = mo->add_subcommand("import", "Import a face model into the template: ICT-FaceKit's identity modes or the Surrey Face Model");
   auto* mi_ict = mi->add_option("--ict", imp.ict, "ICT-FaceKit folder (generic_neutral_mesh.obj, facerig48.json, identities/)");
   auto* mi_sfm = mi->add_option("--sfm", imp.sfm, "Surrey Face Model shape file (sfm_shape_3448.bin; facerig48.json beside it)");
-  mi->add_option("--expressions", imp.sfm_expressions, "--sfm: its expression blendshapes (expression_blendshapes_3448.bin)");
+  mi->add_option("--expressions", imp.expressions, "Expressions too: --sfm its blendshapes (expression_blendshapes_3448.bin), --ict its folder of expression OBJs (DIR/expressions)");
   mi_ict->excludes(mi_sfm);
   mi_sfm->excludes(mi_ict);
   mi->add_option("--max-modes", imp.max_modes, "Modes kept")->capture_default_str();

@@ -132,6 +132,11 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
     j["model"] = a.model.string();
     j["fit_rms"] = r.fit_rms;
     j["ms"] = r.ms;
+    j["ms_steps"] = {{"scan_edges", r.ms_phase[0]},
+                     {"coarse_search", r.ms_phase[1] - r.ms_phase[0]},
+                     {"candidates", r.ms_phase[2] - r.ms_phase[1]},
+                     {"final_fit", r.ms_phase[3] - r.ms_phase[2]},
+                     {"points", r.ms - r.ms_phase[3]}};
     j["start"] = r.start;
     j["pose"] = {{"scale", r.pose.scale}, {"rotation_degrees", r.pose.rotation_degrees()}, {"t", {r.pose.t.x(), r.pose.t.y(), r.pose.t.z()}}};
     j["coefficients"] = std::vector<double>(r.coefficients.data(), r.coefficients.data() + r.coefficients.size());
@@ -738,9 +743,8 @@ int run_model_import(const ModelArgs& a) {
   if (a.ict.empty() == a.sfm.empty()) throw Error("model import: give --ict DIR or --sfm SHAPE.bin");
   Progress progress("import", 1, a.quiet);
   const reconstruct::FaceModel m =
-      !a.ict.empty() ? reconstruct::import_ict_model(a.ict, a.max_modes,
-                                                     progress.callback())
-                     : reconstruct::import_sfm_model(a.sfm, a.sfm_expressions, a.max_modes);
+      !a.ict.empty() ? reconstruct::import_ict_model(a.ict, a.max_modes, progress.callback(), a.expressions)
+                     : reconstruct::import_sfm_model(a.sfm, a.expressions, a.max_modes);
   progress.done();
   reconstruct::write_model(a.out, m);
   const auto rms = m.mode_rms();

@@ -120,7 +120,7 @@ int run_speak(const SpeakArgs& args);
 
 struct ModelArgs {
   std::vector<std::filesystem::path> faces;
-  std::filesystem::path ict, sfm, sfm_expressions, out;
+  std::filesystem::path ict, sfm, expressions, out;
   int max_modes = 50;
   bool scale = false, quiet = false;
 };

@@ -2,12 +2,20 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <memory>
+#include <unordered_map>
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include "core/error.h"
+#include "geometry/nearest_points.h"
 #include "reconstruct/fit.h"
 
 namespace facerig::reconstruct {
@@ -20,44 +28,149 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// The edges in one triangle only, and their vertices: a mesh's outline and holes.
+struct Borders {
+  std::vector<std::uint8_t> edge;  // per face: bit i set when the edge opposite corner i is a border
+  std::vector<bool> vertex;        // per vertex
+};
+Borders find_borders(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
+  Borders b{std::vector<std::uint8_t>(std::size_t(F.rows()), 0), std::vector<bool>(std::size_t(n_vertices), false)};
+  std::unordered_map<std::uint64_t, int> count;
+  count.reserve(std::size_t(F.rows()) * 2);
+  auto key = [](int u, int v) { return (std::uint64_t(std::uint32_t(std::min(u, v))) << 32) | std::uint32_t(std::max(u, v)); };
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) ++count[key(F(f, (i + 1) % 3), F(f, (i + 2) % 3))];
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int u = F(f, (i + 1) % 3), v = F(f, (i + 2) % 3);
+      if (count[key(u, v)] != 1) continue;
+      b.edge[std::size_t(f)] |= std::uint8_t(1u << i);
+      b.vertex[std::size_t(u)] = b.vertex[std::size_t(v)] = true;
+    }
+  return b;
+}
+
+// What the fit asks of the scan: closest points, its unit face normals, where it ends (its
+// outline and holes such as the eye sockets, nostrils and mouth, where a scanner records
+// nothing; a model vertex whose closest scan point lies on that edge is off the scan, and a
+// match there would drag the model towards the rim), and a kd-tree of its vertices for the
+// many cheap queries of the coarse search.
+struct ScanView {
+  const geometry::MeshQuery& surface;
+  Eigen::MatrixXd normal;            // #F by 3
+  std::vector<std::uint8_t> edge;    // per face: bit i set when the edge opposite corner i is a border
+  std::vector<bool> border_vertex;   // per vertex
+  std::vector<Eigen::Index> used;    // every third vertex in a face (rows of `nearest`)
+  std::unique_ptr<geometry::NearestPoints> nearest;
+  std::vector<Eigen::Index> sample;  // every 15th vertex off the border, for scan-to-model matches
+  Eigen::MatrixXd sample_normal;     // their unit normals (area-weighted)
+  const Eigen::MatrixXd& V() const { return surface.V(); }
+
+  explicit ScanView(const geometry::MeshQuery& s) : surface(s) {
+    const Eigen::MatrixXd& V = s.V();
+    const Eigen::MatrixXi& F = s.F();
+    normal.resize(F.rows(), 3);
+    Borders borders = find_borders(F, V.rows());
+    edge = std::move(borders.edge);
+    border_vertex = std::move(borders.vertex);
+    std::vector<bool> in_face(std::size_t(V.rows()), false);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      normal.row(f) = n.norm() > 0 ? Eigen::RowVector3d(n.normalized().transpose()) : Eigen::RowVector3d::Zero();
+      for (int i = 0; i < 3; ++i) in_face[std::size_t(F(f, i))] = true;
+    }
+    for (Eigen::Index v = 0, n = 0; v < V.rows(); ++v)
+      if (in_face[std::size_t(v)] && n++ % 3 == 0) used.push_back(v);
+    Eigen::MatrixXd P(Eigen::Index(used.size()), 3);
+    for (std::size_t i = 0; i < used.size(); ++i) P.row(Eigen::Index(i)) = V.row(used[i]);
+    nearest = std::make_unique<geometry::NearestPoints>(P);
+    Eigen::MatrixXd vertex_normal = Eigen::MatrixXd::Zero(V.rows(), 3);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+      const Eigen::RowVector3d n = (b - a).cross(c - a);  // twice the area times the normal
+      for (int i = 0; i < 3; ++i) vertex_normal.row(F(f, i)) += n;
+    }
+    for (std::size_t i = 0; i < used.size(); i += 5)
+      if (!border_vertex[std::size_t(used[i])] && vertex_normal.row(used[i]).norm() > 0) sample.push_back(used[i]);
+    sample_normal.resize(Eigen::Index(sample.size()), 3);
+    for (std::size_t i = 0; i < sample.size(); ++i) sample_normal.row(Eigen::Index(i)) = vertex_normal.row(sample[i]).normalized();
+  }
+  bool on_border(const geometry::SurfacePoint& sp) const {
+    constexpr double eps = 1e-6;
+    int zeros = 0, corner = -1;
+    for (int i = 0; i < 3; ++i)
+      if (sp.bary[i] < eps) ++zeros;
+      else corner = i;
+    if (zeros >= 2) return border_vertex[std::size_t(surface.F()(sp.face, corner))];
+    for (int i = 0; i < 3; ++i)
+      if (sp.bary[i] < eps && (edge[std::size_t(sp.face)] >> i & 1u)) return true;
+    return false;
+  }
+};
+
 struct Matches {
-  std::vector<int> vertex;     // template vertex
+  std::vector<int> row;        // row of the queried points that matched
   Eigen::MatrixXd target;      // closest scan point per match
+  Eigen::MatrixXd normal;      // the scan's normal there (exact matches only)
   double rms = 1e300;          // of the kept matches
   double score = 1e300;        // rms charged for what was dropped (few matches fit anything)
 };
 
-// Closest scan points of the posed model vertices `ids` (Y: their positions, row k for
-// ids[k]), trimmed: farther than max(2.5 median, 1 mm) (in scan units, scaled by `unit`) or
-// than `bound` are dropped.
-Matches match(const geometry::MeshQuery& surface, const Eigen::MatrixXd& Y, const std::vector<int>& ids, double bound,
-              double unit) {
-  std::vector<double> d(ids.size(), -1);
-  Eigen::MatrixXd Q(Eigen::Index(ids.size()), 3);
-  for (std::size_t k = 0; k < ids.size(); ++k) {
-    const auto sp = surface.closest_point(Y.row(Eigen::Index(k)).transpose(), bound);
-    if (!sp) continue;
-    d[k] = sp->distance;
-    Q.row(Eigen::Index(k)) = sp->point.transpose();
-  }
+// Keeps the matches no farther than max(factor median, 1 mm) (scan units; `unit` = 1 mm).
+void trim(Matches& m, const std::vector<double>& d, const Eigen::MatrixXd& Q, const Eigen::MatrixXd* N, double unit,
+          double factor = 2.5) {
   std::vector<double> found;
   for (double x : d)
     if (x >= 0) found.push_back(x);
-  Matches m;
-  if (found.size() < 50) return m;
-  const double cut = std::max(2.5 * median(found), 1.0 * unit);
+  if (found.size() < 50) return;
+  const double cut = std::max(factor * median(found), 1.0 * unit);
   std::vector<Eigen::Index> keep;
   double ss = 0;
-  for (std::size_t k = 0; k < ids.size(); ++k)
+  for (std::size_t k = 0; k < d.size(); ++k)
     if (d[k] >= 0 && d[k] <= cut) {
-      m.vertex.push_back(ids[k]);
+      m.row.push_back(int(k));
       keep.push_back(Eigen::Index(k));
       ss += d[k] * d[k];
     }
   m.target.resize(Eigen::Index(keep.size()), 3);
-  for (std::size_t i = 0; i < keep.size(); ++i) m.target.row(Eigen::Index(i)) = Q.row(keep[i]);
+  if (N) m.normal.resize(Eigen::Index(keep.size()), 3);
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    m.target.row(Eigen::Index(i)) = Q.row(keep[i]);
+    if (N) m.normal.row(Eigen::Index(i)) = N->row(keep[i]);
+  }
   m.rms = std::sqrt(ss / double(std::max<std::size_t>(1, keep.size())));
-  m.score = m.rms * double(ids.size()) / double(std::max<std::size_t>(1, keep.size()));
+  m.score = m.rms * double(d.size()) / double(std::max<std::size_t>(1, keep.size()));
+}
+
+// Closest scan points (and normals) of the rows of Y, off the scan's border and within `bound`.
+Matches match_surface(const ScanView& scan, const Eigen::MatrixXd& Y, double bound, double unit, double factor) {
+  std::vector<double> d(std::size_t(Y.rows()), -1);
+  Eigen::MatrixXd Q(Y.rows(), 3), N(Y.rows(), 3);
+  tbb::parallel_for(Eigen::Index(0), Y.rows(), [&](Eigen::Index k) {
+    const auto sp = scan.surface.closest_point(Y.row(k).transpose(), bound);
+    if (!sp || scan.on_border(*sp)) return;
+    d[std::size_t(k)] = sp->distance;
+    Q.row(k) = sp->point.transpose();
+    N.row(k) = scan.normal.row(sp->face);
+  });
+  Matches m;
+  trim(m, d, Q, &N, unit, factor);
+  return m;
+}
+
+// The same with the nearest scan vertex: coarser, and many times faster, for the coarse search.
+Matches match_vertices(const ScanView& scan, const Eigen::MatrixXd& Y, double bound, double unit) {
+  std::vector<double> d(std::size_t(Y.rows()), -1);
+  Eigen::MatrixXd Q(Y.rows(), 3);
+  for (Eigen::Index k = 0; k < Y.rows(); ++k) {
+    const auto [i, d2] = scan.nearest->nearest(Y.row(k).transpose());
+    if (i < 0 || d2 > bound * bound || scan.border_vertex[std::size_t(scan.used[std::size_t(i)])]) continue;
+    d[std::size_t(k)] = std::sqrt(d2);
+    Q.row(k) = scan.nearest->points().row(i);
+  }
+  Matches m;
+  trim(m, d, Q, nullptr, unit);
   return m;
 }
 
@@ -65,6 +178,163 @@ Eigen::MatrixXd rows_of(const Eigen::MatrixXd& V, const std::vector<int>& ids) {
   Eigen::MatrixXd out(Eigen::Index(ids.size()), 3);
   for (std::size_t i = 0; i < ids.size(); ++i) out.row(Eigen::Index(i)) = V.row(ids[i]);
   return out;
+}
+
+// The model on the sampled vertices: x_i(c) = mean_i + B_i c, B stacked 3 rows per vertex.
+struct SampledModel {
+  std::vector<int> ids;
+  Eigen::MatrixXd mean;  // #ids by 3
+  Eigen::MatrixXd B;     // 3 #ids by K
+  int first_expression = 0;  // columns from here on are expressions
+  std::vector<bool> border;  // per row: on the template's outline or mouth
+  Eigen::MatrixXd at(const Eigen::VectorXd& c) const {
+    Eigen::MatrixXd X = mean;
+    if (B.cols() == 0) return X;
+    const Eigen::VectorXd d = B * c;
+    for (Eigen::Index i = 0; i < X.rows(); ++i) X.row(i) += d.segment<3>(3 * i).transpose();
+    return X;
+  }
+};
+
+struct FitState {
+  align::RigidTransform T;
+  Eigen::VectorXd c;
+  double rms = 1e300, score = 1e300;
+};
+
+// Gauss-Newton on pose (rotation, translation, log scale) and coefficients together:
+// point-to-plane residuals to the trimmed closest scan points, which let the face slide along
+// the scan to where its features fit (point-to-point ICP slides there only slowly), a weak
+// point-to-point term on the pose that keeps flat regions from drifting, and the prior N(0, 1)
+// on the coefficients against scan noise `sigma` (scan units).
+void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int iterations, double sigma, double bound,
+               double unit, double face_size, std::size_t scan_stride) {
+  const int K = int(sm.B.cols());
+  const int P = 7 + K;
+  const double w = 1 / (sigma * sigma), w_point = 0.05 * w;
+  for (int it = 0; it < iterations; ++it) {
+    const Eigen::MatrixXd X = sm.at(st.c);
+    const Eigen::MatrixXd Y = st.T.apply(X);
+    // The trim starts wide, so parts far from the scan (an open jaw, raised brows) pull the
+    // expression, and narrows to 2.5 medians as the fit settles.
+    const double factor = 2.5 + 3.5 * std::max(0.0, 1.0 - double(it) / std::max(1.0, 0.6 * iterations));
+    const Matches m = match_surface(scan, Y, bound, unit, factor);
+    if (m.row.size() < 50) return;
+    st.rms = m.rms;
+    st.score = m.score;
+    // Rows: each matched model vertex against its scan point, then scan points against the
+    // nearest model vertex (what pulls an open jaw or raised brows towards parts of the scan
+    // that no model vertex is near), point-to-plane with the scan's normal.
+    std::vector<int> rows(m.row);
+    std::vector<Eigen::Vector3d> target, normal;
+    for (std::size_t i = 0; i < m.row.size(); ++i) {
+      target.push_back(m.target.row(Eigen::Index(i)).transpose());
+      normal.push_back(m.normal.row(Eigen::Index(i)).transpose());
+    }
+    const std::size_t n_forward = rows.size();
+    if (!scan.sample.empty()) {
+      const geometry::NearestPoints near_model(Y);
+      std::vector<double> d(scan.sample.size(), -1);
+      std::vector<int> to(scan.sample.size(), -1);
+      tbb::parallel_for(std::size_t(0), scan.sample.size(), [&](std::size_t j) {
+        if (j % scan_stride) return;
+        const auto [k, d2] = near_model.nearest(scan.V().row(scan.sample[j]).transpose());
+        if (k < 0 || sm.border[std::size_t(k)] || d2 > bound * bound) return;
+        d[j] = std::sqrt(d2);
+        to[j] = int(k);
+      });
+      std::vector<double> found;
+      for (double x : d)
+        if (x >= 0) found.push_back(x);
+      const double cut = std::max(factor * median(found), 1.0 * unit);
+      for (std::size_t j = 0; j < d.size(); ++j)
+        if (d[j] >= 0 && d[j] <= cut) {
+          rows.push_back(to[j]);
+          target.push_back(scan.V().row(scan.sample[j]).transpose());
+          normal.push_back(scan.sample_normal.row(Eigen::Index(j)).transpose());
+        }
+    }
+    const Eigen::Index n = Eigen::Index(rows.size());
+    Eigen::MatrixXd J(n, P);
+    Eigen::VectorXd e(n);
+    Eigen::Matrix<double, 7, 7> Hp = Eigen::Matrix<double, 7, 7>::Zero();
+    Eigen::Matrix<double, 7, 1> gp = Eigen::Matrix<double, 7, 1>::Zero();
+    const Eigen::Matrix3d sRt = st.T.scale * st.T.R.transpose();
+    tbb::parallel_for(Eigen::Index(0), n, [&](Eigen::Index i) {
+      const int k = rows[std::size_t(i)];
+      const Eigen::Vector3d y = Y.row(k).transpose(), nn = normal[std::size_t(i)];
+      const Eigen::Vector3d z = y - st.T.t;
+      J.block<1, 3>(i, 0) = z.cross(nn).transpose();
+      J.block<1, 3>(i, 3) = nn.transpose();
+      J(i, 6) = nn.dot(z);
+      if (K) {
+        const Eigen::Vector3d v = sRt * nn;
+        J.block(i, 7, 1, K) = v[0] * sm.B.row(3 * k) + v[1] * sm.B.row(3 * k + 1) + v[2] * sm.B.row(3 * k + 2);
+      }
+      e[i] = nn.dot(y - target[std::size_t(i)]);
+    });
+    for (std::size_t i = 0; i < n_forward; ++i) {
+      const Eigen::Vector3d y = Y.row(rows[i]).transpose(), z = y - st.T.t;
+      Eigen::Matrix<double, 3, 7> Jp;
+      Jp.block<3, 3>(0, 0) << 0, z[2], -z[1], -z[2], 0, z[0], z[1], -z[0], 0;  // d(w x z)/dw = -[z]x
+      Jp.block<3, 3>(0, 3).setIdentity();
+      Jp.col(6) = z;
+      Hp.noalias() += Jp.transpose() * Jp;
+      gp.noalias() += Jp.transpose() * (y - target[i]);
+    }
+    // J^T J in two halves at once (the largest cost of a step).
+    const Eigen::Index half = n / 2;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(P, P), H2 = Eigen::MatrixXd::Zero(P, P);
+    tbb::parallel_invoke([&] { H.selfadjointView<Eigen::Lower>().rankUpdate(J.topRows(half).transpose(), w); },
+                         [&] { H2.selfadjointView<Eigen::Lower>().rankUpdate(J.bottomRows(n - half).transpose(), w); });
+    H += H2;
+    H = H.selfadjointView<Eigen::Lower>();
+    Eigen::VectorXd g = w * (J.transpose() * e);
+    H.topLeftCorner<7, 7>() += w_point * Hp;
+    g.head<7>() += w_point * gp;
+    for (int j = 0; j < K; ++j) H(7 + j, 7 + j) += 1, g[7 + j] += st.c[j];
+    // The scan's units say how big a face is: the size of the mean face within a prior of
+    // 10 % (the modes carry a person's own size), so a bad start cannot shrink the face into
+    // a patch of the scan.
+    const double log_scale = std::log(st.T.scale / unit), w_scale = 1 / (0.1 * 0.1);
+    H(6, 6) += w_scale;
+    g[6] += w_scale * log_scale;
+    H.diagonal() *= 1.0 + 1e-6;
+    // Expression weights are blendshape weights, between none and the full expression: a
+    // weight at a bound that the step would push past is held there (an active set), and the
+    // step solved again without it, so the other unknowns do not count on it moving.
+    std::vector<bool> held(std::size_t(K), false);
+    Eigen::VectorXd dx;
+    for (int round = 0; round < 4; ++round) {
+      Eigen::MatrixXd Hh = H;
+      Eigen::VectorXd gh = g;
+      for (int j = 0; j < K; ++j)
+        if (held[std::size_t(j)]) {
+          Hh.row(7 + j).setZero();
+          Hh.col(7 + j).setZero();
+          Hh(7 + j, 7 + j) = 1;
+          gh[7 + j] = 0;
+        }
+      dx = -Hh.ldlt().solve(gh);
+      bool more = false;
+      for (int j = sm.first_expression; j < K; ++j) {
+        const double next = st.c[j] + dx[7 + j];
+        if (!held[std::size_t(j)] && (next < 0 || next > 1.5)) held[std::size_t(j)] = more = true;
+      }
+      if (!more) break;
+    }
+    if (!dx.allFinite()) return;
+    // A step that moves the pose by much is a linearisation far from valid: shortened.
+    const double reach = std::max({dx.head<3>().norm() / 0.1, dx.segment<3>(3).norm() / (0.05 * face_size), std::abs(dx[6]) / 0.05, 1.0});
+    dx /= reach;
+    const Eigen::Vector3d omega = dx.head<3>();
+    if (omega.norm() > 0) st.T.R = Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix() * st.T.R;
+    st.T.t += dx.segment<3>(3);
+    st.T.scale *= std::exp(dx[6]);
+    if (K) st.c += dx.tail(K);
+    for (int j = sm.first_expression; j < K; ++j) st.c[j] = std::clamp(st.c[j], 0.0, 1.5);
+    if (dx.head<7>().norm() < 1e-6 && (K == 0 || dx.tail(K).norm() < 1e-4)) break;
+  }
 }
 
 }  // namespace
@@ -82,6 +352,9 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   const double unit = (model.mean.units.empty() ? 1e-3 : metres_per_unit(model.mean.units)) /
                       (scan.units.empty() ? 1e-3 : metres_per_unit(scan.units));  // model units -> scan units
   const Mesh& mean = model.mean;
+  auto since = [t0] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
+  const ScanView view(surface);
+  r.ms_phase[0] = since();
   const IbugLayout layout = completed(model.ibug68);
   const FaceFrame mf = face_frame(mean.V, mean.F, layout);
   const Eigen::Vector3d nose_model = layout[30]->on(mean.V, mean.F).transpose();
@@ -93,18 +366,24 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C.transpose() * C / double(C.rows()));
   const Eigen::Vector3d e_tall = eig.eigenvectors().col(2), e_wide = eig.eigenvectors().col(1), e_flat = eig.eigenvectors().col(0);
 
-  std::vector<int> ids;
-  for (int v = 0; v < mean.V.rows(); v += std::max(1, o.sample_step)) ids.push_back(v);
+  SampledModel sm;
+  for (int v = 0; v < mean.V.rows(); v += std::max(1, o.sample_step)) sm.ids.push_back(v);
+  sm.mean = rows_of(mean.V, sm.ids);
+  sm.first_expression = K_id;
+  const std::vector<bool> template_border = find_borders(mean.F, mean.V.rows()).vertex;
+  for (int v : sm.ids) sm.border.push_back(template_border[std::size_t(v)]);
+  sm.B.resize(3 * Eigen::Index(sm.ids.size()), K);
+  for (int j = 0; j < K; ++j)
+    for (std::size_t i = 0; i < sm.ids.size(); ++i) sm.B.block<3, 1>(3 * Eigen::Index(i), j) = modes[std::size_t(j)]->row(sm.ids[i]).transpose();
   const double bound = 0.25 * h_model * unit;
   std::vector<int> coarse_ids;  // the coarse starts need far fewer points
-  for (std::size_t i = 0; i < ids.size(); i += 4) coarse_ids.push_back(ids[i]);
+  for (std::size_t i = 0; i < sm.ids.size(); i += 4) coarse_ids.push_back(sm.ids[i]);
+  const Eigen::MatrixXd coarse_V = rows_of(mean.V, coarse_ids);
 
   // Coarse starts: "out of the face" is either way along the flattest axis, "up" either way
   // along the tallest (or the widest, for scans wider than tall). Each start puts the model's
   // nose tip on the scan point farthest out near the middle (or above or below it), then a
-  // few rounds of similarity ICP.
-  // The nose tip for each way out: among scan points within 0.5 h of the centre's axis, the
-  // farthest out.
+  // few rounds of similarity ICP on the mean face against the scan's vertices.
   auto farthest_out = [&](const Eigen::Vector3d& n) {
     double best = -1e300;
     Eigen::Vector3d tip = centre.transpose();
@@ -116,12 +395,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
     return tip;
   };
   const Eigen::Vector3d tips[2] = {farthest_out(e_flat), farthest_out(-e_flat)};
-  const Eigen::MatrixXd coarse_V = rows_of(mean.V, coarse_ids);
-  struct Start {
-    align::RigidTransform T;
-    double rms = 1e300;
-  };
-  std::vector<Start> starts;
+  std::vector<FitState> starts;
   for (int up_axis = 0; up_axis < 2; ++up_axis)
     for (int su : {1, -1})
       for (int sn : {1, -1}) {
@@ -138,47 +412,77 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
         // and below it.
         for (double shift : {0.0, 0.15, -0.15, 0.3, -0.3}) {
           T.t = tip + shift * h_model * unit * u - T.scale * (T.R * nose_model);
-          Start st{T, 1e300};
-          for (int it = 0; it < 8; ++it) {
-            const Matches m = match(surface, st.T.apply(coarse_V), coarse_ids, bound, unit);
-            if (m.vertex.size() < 50) break;
-            st.rms = m.score;
-            st.T = align::weighted_procrustes(rows_of(mean.V, m.vertex), m.target, {}, true);
-          }
-          starts.push_back(st);
+          starts.push_back({T, Eigen::VectorXd::Zero(K)});
         }
       }
-  const auto best = std::min_element(starts.begin(), starts.end(), [](const Start& a, const Start& b) { return a.rms < b.rms; });
-  if (best->rms > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");
-  r.start = int(best - starts.begin());
-  align::RigidTransform T = best->T;
-
-  // The full fit: similarity and shape in turn, each on the current trimmed matches.
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(K);
-  Eigen::MatrixXd X = mean.V;
-  const double w = 1 / (o.sigma_mm * o.sigma_mm);
-  for (int it = 0; it < o.iterations; ++it) {
-    const Matches m = match(surface, T.apply(rows_of(X, ids)), ids, bound, unit);
-    if (m.vertex.size() < 50) break;
-    r.fit_rms = m.rms;
-    T = align::weighted_procrustes(rows_of(X, m.vertex), m.target, {}, true);
-    if (K == 0) continue;
-    // Shape: the matches taken back into the model's frame; a ridge regression on the modes.
-    const align::RigidTransform inv = T.inverse();
-    Eigen::MatrixXd A = Eigen::MatrixXd::Identity(K, K);
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(K);
-    Eigen::MatrixXd B(3, K);
-    for (std::size_t i = 0; i < m.vertex.size(); ++i) {
-      const int v = m.vertex[i];
-      const Eigen::Vector3d p = inv.apply(Eigen::Vector3d(m.target.row(Eigen::Index(i)).transpose()));
-      for (int j = 0; j < K; ++j) B.col(j) = modes[std::size_t(j)]->row(v).transpose();
-      A.noalias() += w * B.transpose() * B;
-      b.noalias() += w * B.transpose() * (p - mean.V.row(v).transpose());
+  auto rigid_icp = [&](FitState& st, int rounds) {
+    for (int it = 0; it < rounds; ++it) {
+      const Matches m = match_vertices(view, st.T.apply(coarse_V), bound, unit);
+      if (m.row.size() < 50) {
+        st.score = 1e300;
+        return;
+      }
+      st.score = m.score;
+      st.T = align::weighted_procrustes(unit * rows_of(coarse_V, m.row), m.target, {}, false);  // the units give the size
+      st.T.scale = unit;
     }
-    c = A.ldlt().solve(b);
-    X = mean.V;
-    for (int j = 0; j < K; ++j) X += c[j] * *modes[std::size_t(j)];
+  };
+  // A few rounds for every start, then more for the best dozen (independent: in parallel).
+  tbb::parallel_for(std::size_t(0), starts.size(), [&](std::size_t i) { rigid_icp(starts[i], 4); });
+  {
+    std::vector<std::size_t> rank(starts.size());
+    for (std::size_t i = 0; i < rank.size(); ++i) rank[i] = i;
+    std::sort(rank.begin(), rank.end(), [&](std::size_t a, std::size_t b) { return starts[a].score < starts[b].score; });
+    rank.resize(std::min<std::size_t>(rank.size(), 12));
+    tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) { rigid_icp(starts[rank[i]], 6); });
   }
+  r.ms_phase[1] = since();
+  std::vector<std::size_t> order(starts.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return starts[a].score < starts[b].score; });
+  if (starts[order[0]].score > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");
+
+  // The best distinct starts, each also moved a little up and down the face (the mean face
+  // may sit too high or low on a face of other proportions), get a short joint fit; the one
+  // that fits best is fitted to the end.
+  std::vector<FitState> candidates;
+  for (std::size_t i : order) {
+    if (starts[i].score > 1e299 || candidates.size() >= std::size_t(5 * o.candidates)) break;
+    bool distinct = true;
+    for (const auto& c : candidates)
+      distinct = distinct && ((c.T.t - starts[i].T.t).norm() > 0.05 * h_model * unit || (c.T.R.transpose() * starts[i].T.R).trace() < 2.9);
+    if (!distinct) continue;
+    const Eigen::Vector3d up = starts[i].T.R * mf.axes.col(1);
+    for (double shift : {0.0, 0.06, -0.06, 0.12, -0.12}) {
+      FitState c = starts[i];
+      c.T.t += shift * h_model * unit * up;
+      candidates.push_back(c);
+    }
+  }
+  SampledModel coarse_sm;  // the short fits on every 4th sampled vertex
+  for (std::size_t i = 0; i < sm.ids.size(); i += 4) {
+    coarse_sm.ids.push_back(sm.ids[i]);
+  }
+  coarse_sm.mean = rows_of(mean.V, coarse_sm.ids);
+  coarse_sm.first_expression = K_id;
+  for (int v : coarse_sm.ids) coarse_sm.border.push_back(template_border[std::size_t(v)]);
+  coarse_sm.B.resize(3 * Eigen::Index(coarse_sm.ids.size()), K);
+  for (std::size_t i = 0; i < coarse_sm.ids.size(); ++i) coarse_sm.B.middleRows(3 * Eigen::Index(i), 3) = sm.B.middleRows(3 * Eigen::Index(4 * i), 3);
+  const double sigma = o.sigma_mm * unit;
+  tbb::parallel_for(std::size_t(0), candidates.size(), [&](std::size_t i) {
+    fit_joint(candidates[i], view, coarse_sm, o.candidate_iterations, sigma, bound, unit, h_model * unit, 4);
+  });
+  const auto best = std::min_element(candidates.begin(), candidates.end(), [](const FitState& a, const FitState& b) { return a.score < b.score; });
+  r.start = int(best - candidates.begin());
+  r.ms_phase[2] = since();
+  FitState st = *best;
+  fit_joint(st, view, sm, o.iterations, sigma, bound, unit, h_model * unit, 2);
+  const align::RigidTransform T = st.T;
+  r.ms_phase[3] = since();
+  const Eigen::VectorXd& c = st.c;
+  r.fit_rms = st.rms;
+  Eigen::MatrixXd X = mean.V;
+  for (int j = 0; j < K; ++j) X += c[j] * *modes[std::size_t(j)];
   r.pose = T;
   r.coefficients = c;
   r.fitted.V = T.apply(X);
@@ -231,7 +535,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
     const double covered = double(n) / double(std::max(1, n + missing));
     r.confidence[std::size_t(k)] = covered * std::exp(-std::pow(rms / (0.01 * h), 2));
   }
-  r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  r.ms = since();
   return r;
 }
 

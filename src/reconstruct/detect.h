@@ -14,7 +14,9 @@
 namespace facerig::reconstruct {
 
 struct DetectOptions {
-  int iterations = 30;      // ICP rounds of the full fit
+  int iterations = 30;      // Gauss-Newton rounds of the final fit
+  int candidates = 3;       // distinct coarse poses given a short fit (each also moved up and down)
+  int candidate_iterations = 8;
   int max_modes = -1;       // shape modes used (-1: all)
   double sigma_mm = 2.0;    // scan-to-model noise against the model's prior (larger: closer to the mean)
   int sample_step = 3;      // every n-th template vertex drives the fit
@@ -30,6 +32,9 @@ struct DetectResult {
   double fit_rms = 0;                      // trimmed RMS distance model -> scan (scan units)
   int start = -1;                          // which coarse orientation won
   double ms = 0;
+  // When each step ended (ms from the start): the scan's edges and normals, the coarse
+  // search, the candidates' short fits, the final fit (the points take the rest).
+  std::array<double, 4> ms_phase{};
 };
 
 /// `scan` passed validate_mesh (its `units`, "" taken as mm, say how big the face should be);

@@ -79,7 +79,8 @@ FaceModel model_from_faces(const std::vector<Mesh>& faces, const std::vector<std
   return m;
 }
 
-FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::function<void(int, int)>& progress) {
+FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::function<void(int, int)>& progress,
+                           const fs::path& expressions) {
   const fs::path neutral_path = dir / "generic_neutral_mesh.obj", lm_path = dir / "facerig48.json";
   for (const auto& p : {neutral_path, lm_path})
     if (!fs::exists(p)) throw file_error(p, "not found: an ICT-FaceKit folder holds generic_neutral_mesh.obj and facerig48.json");
@@ -109,6 +110,21 @@ FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::functi
     m.modes.push_back({"mode_" + std::to_string(i + 1),
                        (correspond::carry_points(at, neutral.F, mode.V) - c.mesh.V) * to_mm});
     if (progress) progress(int(i + 1), int(files.size()));
+  }
+  if (!expressions.empty()) {
+    if (!fs::is_directory(expressions)) throw file_error(expressions, "is not a folder of ICT-FaceKit expression OBJs");
+    std::vector<fs::path> shapes;
+    for (const auto& e : fs::directory_iterator(expressions))
+      if (e.path().extension() == ".obj") shapes.push_back(e.path());
+    std::sort(shapes.begin(), shapes.end());
+    if (shapes.empty()) throw file_error(expressions, "holds no expression OBJs");
+    for (const auto& f : shapes) {
+      const Mesh shape = io::read_mesh(f, {.load_texture = false});
+      if (shape.V.rows() != neutral.V.rows())
+        throw file_error(f, "has " + std::to_string(shape.V.rows()) + " vertices, the neutral " +
+                                std::to_string(neutral.V.rows()) + ": not the same model");
+      m.expressions.push_back({f.stem().string(), (correspond::carry_points(at, neutral.F, shape.V) - c.mesh.V) * to_mm});
+    }
   }
   const fs::path ibug_path = dir / "ict_multipie68_landmark_vertex_indices.txt";
   if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, false), neutral.V, c.mesh);

@@ -31,9 +31,12 @@ FaceModel model_from_faces(const std::vector<Mesh>& faces, const std::vector<std
 /// into correspondence through its facerig-48 landmark vertices (DIR/facerig48.json), and each
 /// identity mode (DIR/identities/identity*.obj, file minus neutral, weights N(0, 1)) is carried
 /// by vertex ids onto the template's points, so its modes become ours. Up to `max_modes`.
-/// `progress(done, total)` per mode. Throws naming the file that is missing or does not fit.
+/// With `expressions` (ICT's expressions/ folder: one OBJ per ARKit blendshape) each file
+/// minus the neutral becomes an expression, named by its file. `progress(done, total)` per
+/// mode. Throws naming the file that is missing or does not fit.
 FaceModel import_ict_model(const std::filesystem::path& dir, int max_modes = 100,
-                           const std::function<void(int, int)>& progress = {});
+                           const std::function<void(int, int)>& progress = {},
+                           const std::filesystem::path& expressions = {});
 
 /// The Surrey Face Model (eos's sfm_shape_3448.bin; its facerig-48 vertex ids from
 /// facerig48.json beside it), resampled into the template: the mean corresponded through the

@@ -6,6 +6,7 @@
 
 #include "geometry/mesh_query.h"
 #include "io/gltf.h"
+#include "landmarks/facerig48.h"
 #include "io/mesh_io.h"
 #include "io/sfm.h"
 #include "core/files.h"
@@ -64,6 +65,23 @@ TEST(ModelShared, IctIdentityModesBecomeTemplateModes) {
   EXPECT_GT(rms[0], 1.0);  // mm: identities differ by millimetres
   EXPECT_LT(rms[0], 20.0);
   EXPECT_NE(error_of([&] { reconstruct::import_ict_model(test::scratch("model_empty")); }).find("generic_neutral_mesh.obj"),
+            std::string::npos);
+}
+
+TEST(ModelShared, IctExpressionsBecomeTemplateExpressions) {
+  FACERIG_REQUIRE_SHARED("ict");
+  const fs::path ict = test::shared_data() / "ict";
+  const auto m = reconstruct::import_ict_model(ict, 2, {}, ict / "expressions");
+  std::size_t n_obj = 0;
+  for (const auto& e : fs::directory_iterator(ict / "expressions")) n_obj += e.path().extension() == ".obj";
+  ASSERT_EQ(m.expressions.size(), n_obj);
+  // jawOpen moves the chin down by centimetres and the forehead hardly at all (mm, template ids).
+  const auto jaw = std::find_if(m.expressions.begin(), m.expressions.end(), [](const auto& e) { return e.name == "jawOpen"; });
+  ASSERT_NE(jaw, m.expressions.end());
+  const int chin = landmarks::index_of("chin"), forehead_c = landmarks::index_of("forehead_c");
+  EXPECT_LT(jaw->D(chin, 1), -5.0);
+  EXPECT_LT(jaw->D.row(forehead_c).norm(), 0.5);
+  EXPECT_NE(error_of([&] { reconstruct::import_ict_model(ict, 2, {}, test::scratch("no_expressions")); }).find("no_expressions"),
             std::string::npos);
 }
 
