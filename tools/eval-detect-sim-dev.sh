@@ -29,3 +29,38 @@ print(f"| {s} | {e} | {r['mean']:.2f} | {r['p95']:.2f} | {r['worst']} ({r['max']
 PY
   done
 done
+
+# Robustness: each neutral turned up to 30 degrees (tools/eval/rotate_scan.py: yaw about the
+# camera's up axis, pitch about its x axis, roll about its view axis), and with a hole of 15 mm
+# radius punched at a landmark (a true point left off the scan snaps to the scan, as in sim-dev).
+echo
+echo "| subject | turned | mean mm | p95 mm | worst point | ms |"
+echo "|---|---|---|---|---|---|"
+for s in ict-s001 ict-s002 sfm-s001; do
+  m="${s%%-*}"
+  src="$shared/data/sim-dev/$s"
+  mkdir -p "$out/turned/$s"
+  while read -r tag args; do
+    # shellcheck disable=SC2086
+    "$PY" tools/eval/rotate_scan.py "$src/neutral.ply" "$src/gt/neutral.landmarks.gt.json" \
+      "$out/turned/$s/$tag.ply" "$out/turned/$s/$tag.gt.json" $args
+    "$fr" landmarks detect "$out/turned/$s/$tag.ply" --model "$out/$m.glb" --quiet \
+      -o "$out/turned/$s/$tag.json" --report "$out/turned/$s/$tag.report.json" >/dev/null
+    "$PY" - "$s" "$tag" "$out/turned/$s/$tag.json" "$out/turned/$s/$tag.gt.json" "$out/turned/$s/$tag.report.json" <<'PY'
+import json, subprocess, sys
+s, tag, det, gt, rep = sys.argv[1:6]
+r = json.loads(subprocess.check_output([sys.executable, 'tools/eval/landmark_error.py', det, gt, '--json']))
+ms = json.load(open(rep))['ms']
+print(f"| {s} | {tag} | {r['mean']:.2f} | {r['p95']:.2f} | {r['worst']} ({r['max']:.1f}) | {ms:.0f} |")
+PY
+  done <<'TURNS'
+yaw+30 --yaw 30
+yaw-30 --yaw -30
+pitch+30 --pitch 30
+pitch-30 --pitch -30
+roll+30 --roll 30
+yaw+20,pitch+20,roll+10 --yaw 20 --pitch 20 --roll 10
+yaw+30,hole-cheek_l --yaw 30 --hole cheek_l:15
+hole-nose_tip,hole-brow_mid_r --hole nose_tip:15 --hole brow_mid_r:15
+TURNS
+done
