@@ -34,10 +34,10 @@ int main(int argc, char** argv) {
   fi->add_flag("--quiet", from.quiet, "No progress output");
   CheckLandmarksArgs check;
   DetectLandmarksArgs det;
-  auto* de = lm->add_subcommand("detect", "Find the 48 landmarks on a raw scan without clicks: a face model fitted to it (coarse pose from the geometry, similarity + shape by trimmed ICP)");
+  auto* de = lm->add_subcommand("detect", "Find the 48 landmarks on a raw scan without clicks: a face model fitted to it (a coarse pose from the geometry, then pose, shape and expression fitted together)");
   de->add_option("scan", det.scan, "The scan (.ply .obj .glb)")->required();
   de->add_option("--model", det.model, "A face model in template topology (facerig model import / model build)")->required();
-  de->add_option("--units", det.units, "The scan's units when its file does not say (mm, cm, dm, m)");
+  de->add_option("--units", det.units, "The scan's units when its file does not say (mm, cm, dm, m), or auto: unknown (overriding the file), the face's size is searched for");
   de->add_option("--max-modes", det.max_modes, "Fit only the first N modes (default: all)");
   de->add_flag("--use-texture", det.use_texture, "Refine eye and lip points from the scan's texture (not implemented yet: refused)");
   de->add_option("--report", det.report, "Write per-point confidence, the pose and the fit as JSON");
@@ -216,6 +216,8 @@ int main(int argc, char** argv) {
   re->add_option("--video", rend.video, "Render the GLB's animation to this MP4 (H.264), frame by frame");
   re->add_option("--audio", rend.audio, "--video: a WAV to mux in (AAC); the video lasts at least as long");
   re->add_option("--fps", rend.fps, "--video: frames per second")->capture_default_str();
+  re->add_option("--landmarks", rend.landmarks, "A picture: draw these facerig-48 points (red) and turn the mesh so that --view is as the points face");
+  re->add_option("--compare", rend.compare, "With --landmarks: a second set drawn in blue (the given points beside detected ones), joined to the first by lines");
   re->add_flag("--quiet", rend.quiet, "No progress output");
 
   DemoArgs demo;

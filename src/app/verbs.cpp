@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -30,6 +31,7 @@
 #include "rig/rig.h"
 #include "caricature/average.h"
 #include "caricature/caricature.h"
+#include "render/canvas.h"
 #include "render/renderer.h"
 #include "transfer/transfer.h"
 #include "reconstruct/model.h"
@@ -107,13 +109,17 @@ int run_landmarks_check(const CheckLandmarksArgs& a) {
 int run_landmarks_detect(const DetectLandmarksArgs& a) {
   if (a.use_texture) throw Error("landmarks detect: --use-texture is not implemented yet (geometry only)");
   Mesh scan = io::read_mesh(a.scan, {.load_texture = false});
-  if (scan.units.empty()) scan.units = a.units;
+  if (scan.units.empty() || a.units == "auto") scan.units = a.units;  // auto overrides: a GLB says metres whatever it holds
   const reconstruct::FaceModel model = reconstruct::read_model(a.model);
   if (model.mean.V.rows() != 9648)
     throw file_error(a.model, "is not in template topology (" + std::to_string(model.mean.V.rows()) + " vertices, the template 9648)");
   const geometry::MeshQuery q(scan.V, scan.F);
   reconstruct::DetectOptions o;
   o.max_modes = a.max_modes;
+  if (scan.units == "auto") {
+    o.estimate_scale = true;
+    scan.units.clear();
+  }
   const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, q, model, o, a.scan.string());
   double low = 1;
   int low_i = 0;
@@ -142,6 +148,9 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
     j["coefficients"] = std::vector<double>(r.coefficients.data(), r.coefficients.data() + r.coefficients.size());
     for (int k = 0; k < landmarks::kCount; ++k)
       j["points"][std::string(landmarks::names()[std::size_t(k)])] = {{"confidence", r.confidence[std::size_t(k)]}, {"local_rms", r.local_rms[std::size_t(k)]}};
+    // The fitted model's iBUG-68 points on the scan, keyed by iBUG number (scan units).
+    for (int i = 0; i < 68; ++i)
+      if (r.ibug68.row(i).allFinite()) j["ibug68"][std::to_string(i + 1)] = {r.ibug68(i, 0), r.ibug68(i, 1), r.ibug68(i, 2)};
     write_file_atomically(a.report, j.dump(1) + "\n");
     written.push_back(a.report);
   }
@@ -793,12 +802,77 @@ int run_reconstruct(const ReconstructArgs& a) {
   return 0;
 }
 
+namespace {
+
+// The face's own frame from its landmarks (rows: the subject's left, up, out of the face) and
+// their centroid, so a scan in any frame is drawn from the front of its face.
+std::pair<Eigen::Matrix3d, Eigen::RowVector3d> landmark_frame(const landmarks::Landmarks& l) {
+  using landmarks::index_of;
+  const Eigen::RowVector3d c = l.P.colwise().mean();
+  Eigen::Vector3d x = (l[index_of("eye_outer_l")] - l[index_of("eye_outer_r")]).transpose();
+  Eigen::Vector3d up = ((l[index_of("brow_inner_l")] + l[index_of("brow_inner_r")]) / 2 - l[index_of("chin")]).transpose();
+  x.normalize();
+  up = (up - up.dot(x) * x).normalized();
+  Eigen::Vector3d out = x.cross(up);
+  Eigen::Matrix3d R;
+  R.row(0) = x.transpose();
+  R.row(1) = up.transpose();
+  R.row(2) = out.transpose();
+  return {R, c};
+}
+
+// The mesh turned into the landmarks' frame and drawn from `view`, with each point as a dot
+// (red; the compared set blue, joined to the first by a line). Dots are not depth-tested:
+// from the side, points on the far side show through.
+Image render_with_landmarks(render::Renderer& ren, const Mesh& mesh, const Eigen::MatrixXd& V, const fs::path& lm_path,
+                            const fs::path& compare_path, render::View view) {
+  const landmarks::Landmarks lm = landmarks::read_landmarks(lm_path);
+  std::optional<landmarks::Landmarks> other;
+  if (!compare_path.empty()) other = landmarks::read_landmarks(compare_path);
+  const auto [R, c] = landmark_frame(lm);
+  auto turn = [&](const Eigen::MatrixXd& P) -> Eigen::MatrixXd { return (P.rowwise() - c) * R.transpose(); };
+  const Eigen::MatrixXd Vt = turn(V);
+  Mesh turned = mesh;
+  turned.V = Vt;
+  ren.set_mesh(turned);
+  // Frame the face the landmarks span (a scan may hold shoulders and hair), with room around it.
+  const Eigen::MatrixXd L = turn(lm.P);
+  Eigen::Matrix<double, 2, 3> box;
+  const Eigen::RowVector3d lo = L.colwise().minCoeff(), hi = L.colwise().maxCoeff(), pad = 0.25 * (hi - lo);
+  box.row(0) = lo - pad;
+  box.row(1) = hi + pad;
+  const render::Camera cam = render::frame_camera(box, view, double(ren.width()) / double(ren.height()));
+  render::Segments lines;
+  if (other) {
+    lines.A = L;
+    lines.B = turn(other->P);
+    lines.colour = {0.1f, 0.2f, 0.9f};
+  }
+  Image im = ren.draw(cam, Vt, {}, other ? &lines : nullptr);
+  const double dot = std::max(2.0, ren.height() / 160.0);
+  auto draw_points = [&](const Eigen::MatrixXd& P, render::Rgb colour) {
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      const Eigen::Vector4f clip = cam.projection * cam.view * Eigen::Vector4f(float(P(i, 0)), float(P(i, 1)), float(P(i, 2)), 1.f);
+      if (clip.w() <= 0) continue;
+      const double x = (double(clip.x() / clip.w()) + 1) / 2 * im.width, y = (1 - double(clip.y() / clip.w())) / 2 * im.height;
+      render::fill_rect(im, int(x - dot), int(y - dot), int(2 * dot + 1), int(2 * dot + 1), colour);
+    }
+  };
+  if (other) draw_points(turn(other->P), {30, 60, 230});
+  draw_points(L, {230, 20, 20});
+  return im;
+}
+
+}  // namespace
+
 int run_render(const RenderArgs& a) {
   const render::View view = render::parse_view(a.view);
   const int modes = int(!a.sheet.empty()) + int(!a.video.empty());
   if (modes > 1) throw Error("render: give --sheet or --video, not both");
   if (a.video.empty() && a.out.empty()) throw Error("render: say where the picture goes with -o IMG.png");
   if (!a.video.empty() && !a.weights.empty()) throw Error("render: --weights poses a picture; a video follows the animation");
+  if (!a.landmarks.empty() && modes > 0) throw Error("render: --landmarks draws on a picture, not on a sheet or video");
+  if (!a.compare.empty() && a.landmarks.empty()) throw Error("render: --compare needs --landmarks, the set it is compared with");
   const rig::Rig r = read_face(a.in);
   if (!a.video.empty()) {
     const auto anim = io::read_gltf_animation(a.in);
@@ -855,8 +929,12 @@ int run_render(const RenderArgs& a) {
       }
     }
     render::Renderer ren(w, h);
-    ren.set_mesh(r.neutral);
-    im = ren.draw(render::frame_camera(bounds(V), view, double(w) / double(h)), V);
+    if (a.landmarks.empty()) {
+      ren.set_mesh(r.neutral);
+      im = ren.draw(render::frame_camera(bounds(V), view, double(w) / double(h)), V);
+    } else {
+      im = render_with_landmarks(ren, r.neutral, V, a.landmarks, a.compare, view);
+    }
   }
   write_image(a.out, im);
   print_written({a.out});

@@ -142,7 +142,7 @@ int run_reconstruct(const ReconstructArgs& args);
 struct RenderArgs {
   std::filesystem::path in, out, video, audio;
   std::string weights, view = "front", size, sheet, shapes, factors = "0.5,1,1.5";
-  std::filesystem::path average;
+  std::filesystem::path average, landmarks, compare;
   bool pca = false;
   double fps = 30;
   double vector_scale = 1;

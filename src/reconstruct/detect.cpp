@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <unordered_map>
 
@@ -208,7 +209,7 @@ struct FitState {
 // point-to-point term on the pose that keeps flat regions from drifting, and the prior N(0, 1)
 // on the coefficients against scan noise `sigma` (scan units).
 void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int iterations, double sigma, double bound,
-               double unit, double face_size, std::size_t scan_stride) {
+               double unit, double face_size, std::size_t scan_stride, double scale_sigma) {
   const int K = int(sm.B.cols());
   const int P = 7 + K;
   const double w = 1 / (sigma * sigma), w_point = 0.05 * w;
@@ -294,9 +295,9 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
     g.head<7>() += w_point * gp;
     for (int j = 0; j < K; ++j) H(7 + j, 7 + j) += 1, g[7 + j] += st.c[j];
     // The scan's units say how big a face is: the size of the mean face within a prior of
-    // 10 % (the modes carry a person's own size), so a bad start cannot shrink the face into
-    // a patch of the scan.
-    const double log_scale = std::log(st.T.scale / unit), w_scale = 1 / (0.1 * 0.1);
+    // 10 % (the modes carry a person's own size; 30 % around a size searched for), so a bad
+    // start cannot shrink the face into a patch of the scan.
+    const double log_scale = std::log(st.T.scale / unit), w_scale = 1 / (scale_sigma * scale_sigma);
     H(6, 6) += w_scale;
     g[6] += w_scale * log_scale;
     H.diagonal() *= 1.0 + 1e-6;
@@ -349,8 +350,8 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   for (int j = 0; j < K_id; ++j) modes.push_back(&model.modes[std::size_t(j)].D);
   for (const auto& e : model.expressions) modes.push_back(&e.D);
   const int K = int(modes.size());
-  const double unit = (model.mean.units.empty() ? 1e-3 : metres_per_unit(model.mean.units)) /
-                      (scan.units.empty() ? 1e-3 : metres_per_unit(scan.units));  // model units -> scan units
+  double unit = (model.mean.units.empty() ? 1e-3 : metres_per_unit(model.mean.units)) /
+                (scan.units.empty() ? 1e-3 : metres_per_unit(scan.units));  // model units -> scan units
   const Mesh& mean = model.mean;
   auto since = [t0] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
   const ScanView view(surface);
@@ -365,6 +366,12 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   const Eigen::MatrixXd C = scan.V.rowwise() - centre;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C.transpose() * C / double(C.rows()));
   const Eigen::Vector3d e_tall = eig.eigenvectors().col(2), e_wide = eig.eigenvectors().col(1), e_flat = eig.eigenvectors().col(0);
+  if (o.estimate_scale) {
+    // Units unknown: a first guess from the spread of the scan against the mean face's, which
+    // the coarse search refines (a scan may hold a whole head and shoulders).
+    const Eigen::MatrixXd Cm = mean.V.rowwise() - mean.V.colwise().mean();
+    unit = std::sqrt(eig.eigenvalues().sum() / ((Cm.transpose() * Cm).trace() / double(Cm.rows())));
+  }
 
   SampledModel sm;
   for (int v = 0; v < mean.V.rows(); v += std::max(1, o.sample_step)) sm.ids.push_back(v);
@@ -375,7 +382,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   sm.B.resize(3 * Eigen::Index(sm.ids.size()), K);
   for (int j = 0; j < K; ++j)
     for (std::size_t i = 0; i < sm.ids.size(); ++i) sm.B.block<3, 1>(3 * Eigen::Index(i), j) = modes[std::size_t(j)]->row(sm.ids[i]).transpose();
-  const double bound = 0.25 * h_model * unit;
+  double bound = 0.25 * h_model * unit;
   std::vector<int> coarse_ids;  // the coarse starts need far fewer points
   for (std::size_t i = 0; i < sm.ids.size(); i += 4) coarse_ids.push_back(sm.ids[i]);
   const Eigen::MatrixXd coarse_V = rows_of(mean.V, coarse_ids);
@@ -406,25 +413,29 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
         S.col(2) = n;
         align::RigidTransform T;
         T.R = S * mf.axes.transpose();
-        T.scale = unit;
         const Eigen::Vector3d& tip = tips[sn > 0 ? 0 : 1];
         // The farthest-out point may be the chin or hair: also start 0.15 h and 0.3 h above
-        // and below it.
-        for (double shift : {0.0, 0.15, -0.15, 0.3, -0.3}) {
-          T.t = tip + shift * h_model * unit * u - T.scale * (T.R * nose_model);
-          starts.push_back({T, Eigen::VectorXd::Zero(K)});
+        // and below it. Without units, at three sizes as well.
+        for (double size : o.estimate_scale ? std::vector<double>{1.25, 1.0, 0.8, 0.64, 0.5, 0.4, 0.32} : std::vector<double>{1.0}) {
+          T.scale = size * unit;
+          for (double shift : {0.0, 0.15, -0.15, 0.3, -0.3}) {
+            T.t = tip + shift * h_model * T.scale * u - T.scale * (T.R * nose_model);
+            starts.push_back({T, Eigen::VectorXd::Zero(K)});
+          }
         }
       }
   auto rigid_icp = [&](FitState& st, int rounds) {
     for (int it = 0; it < rounds; ++it) {
-      const Matches m = match_vertices(view, st.T.apply(coarse_V), bound, unit);
+      const double s_now = st.T.scale;
+      const Matches m = match_vertices(view, st.T.apply(coarse_V), 0.25 * h_model * s_now, s_now);
       if (m.row.size() < 50) {
         st.score = 1e300;
         return;
       }
-      st.score = m.score;
-      st.T = align::weighted_procrustes(unit * rows_of(coarse_V, m.row), m.target, {}, false);  // the units give the size
-      st.T.scale = unit;
+      st.score = m.score / s_now * unit;  // in the units' terms, comparable across sizes
+      // The size stays: the units, or the size tried (ICP with a free scale shrinks the face).
+      st.T = align::weighted_procrustes(s_now * rows_of(coarse_V, m.row), m.target, {}, false);
+      st.T.scale = s_now;
     }
   };
   // A few rounds for every start, then more for the best dozen (independent: in parallel).
@@ -441,6 +452,10 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return starts[a].score < starts[b].score; });
   if (starts[order[0]].score > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");
+  if (o.estimate_scale) {  // from here on the scan's units are those the best start found
+    unit = starts[order[0]].T.scale;
+    bound = 0.25 * h_model * unit;
+  }
 
   // The best distinct starts, each also moved a little up and down the face (the mean face
   // may sit too high or low on a face of other proportions), get a short joint fit; the one
@@ -469,14 +484,24 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   coarse_sm.B.resize(3 * Eigen::Index(coarse_sm.ids.size()), K);
   for (std::size_t i = 0; i < coarse_sm.ids.size(); ++i) coarse_sm.B.middleRows(3 * Eigen::Index(i), 3) = sm.B.middleRows(3 * Eigen::Index(4 * i), 3);
   const double sigma = o.sigma_mm * unit;
+  const double scale_sigma = o.estimate_scale ? 0.3 : 0.1;  // a size searched for on a grid is known more loosely
   tbb::parallel_for(std::size_t(0), candidates.size(), [&](std::size_t i) {
-    fit_joint(candidates[i], view, coarse_sm, o.candidate_iterations, sigma, bound, unit, h_model * unit, 4);
+    fit_joint(candidates[i], view, coarse_sm, o.candidate_iterations, sigma, bound, unit, h_model * unit, 4, scale_sigma);
   });
-  const auto best = std::min_element(candidates.begin(), candidates.end(), [](const FitState& a, const FitState& b) { return a.score < b.score; });
-  r.start = int(best - candidates.begin());
+  // The best few are fitted to the end (in parallel), and the closest fit wins.
+  std::vector<std::size_t> rank(candidates.size());
+  for (std::size_t i = 0; i < rank.size(); ++i) rank[i] = i;
+  std::sort(rank.begin(), rank.end(), [&](std::size_t a, std::size_t b) { return candidates[a].score < candidates[b].score; });
+  rank.resize(std::min<std::size_t>(rank.size(), std::size_t(std::max(1, o.finalists))));
   r.ms_phase[2] = since();
+  std::vector<FitState> finals(rank.size());
+  tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) {
+    finals[i] = candidates[rank[i]];
+    fit_joint(finals[i], view, sm, o.iterations, sigma, bound, unit, h_model * unit, 2, scale_sigma);
+  });
+  const auto best = std::min_element(finals.begin(), finals.end(), [](const FitState& a, const FitState& b) { return a.score < b.score; });
+  r.start = int(rank[std::size_t(best - finals.begin())]);
   FitState st = *best;
-  fit_joint(st, view, sm, o.iterations, sigma, bound, unit, h_model * unit, 2);
   const align::RigidTransform T = st.T;
   r.ms_phase[3] = since();
   const Eigen::VectorXd& c = st.c;
@@ -494,6 +519,27 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   // touch the modes cannot give) and snapped to the scan. The confidence: how closely the
   // fitted model lies on the scan within 0.08 h of each point, and how much of it the scan covers.
   const double h = h_model * T.scale;  // the face size on the scan
+  // Snapped as the truth is defined (the closest scan point), but a point the scan does not
+  // reach must not snap through the head to its far side: the closest among points not
+  // behind it (probed from p moved out of the face).
+  const Eigen::Vector3d out_dir = T.R * mf.axes.col(2);
+  auto snap = [&](const Eigen::Vector3d& p) {
+    Eigen::Vector3d snapped = p;
+    double best_d = 1e300;
+    for (double delta : {0.0, 0.05, 0.1, 0.2}) {
+      const auto sp = surface.closest_point(p + delta * h * out_dir);
+      if (!sp) continue;
+      const double d = (sp->point - p).norm();
+      if ((sp->point - p).dot(out_dir) > -0.02 * h && d < best_d) best_d = d, snapped = sp->point;
+    }
+    if (best_d > 1e299)
+      if (const auto sp = surface.closest_point(p)) snapped = sp->point;
+    return snapped;
+  };
+  // The iBUG-68 points of the fitted model, snapped the same way (NaN where the model has none).
+  r.ibug68 = Eigen::MatrixXd::Constant(68, 3, std::numeric_limits<double>::quiet_NaN());
+  for (int i = 0; i < 68; ++i)
+    if (layout[std::size_t(i)]) r.ibug68.row(i) = snap(layout[std::size_t(i)]->on(r.fitted.V, r.fitted.F).transpose()).transpose();
   for (int k = 0; k < landmarks::kCount; ++k) {
     double ss = 0;
     int n = 0, missing = 0;
@@ -515,20 +561,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
       }
     }
     const Eigen::Vector3d p = r.fitted.V.row(k).transpose() + (n_off ? Eigen::Vector3d(offset / n_off) : Eigen::Vector3d::Zero());
-    // Snapped as the truth is defined (the closest scan point), but a point the scan does
-    // not reach must not snap through the head to its far side: the closest among points
-    // not behind it (probed from p moved out of the face).
-    const Eigen::Vector3d out_dir = T.R * mf.axes.col(2);
-    Eigen::Vector3d snapped = p;
-    double best_d = 1e300;
-    for (double delta : {0.0, 0.05, 0.1, 0.2}) {
-      const auto sp = surface.closest_point(p + delta * h * out_dir);
-      if (!sp) continue;
-      const double d = (sp->point - p).norm();
-      if ((sp->point - p).dot(out_dir) > -0.02 * h && d < best_d) best_d = d, snapped = sp->point;
-    }
-    if (best_d > 1e299)
-      if (const auto sp = surface.closest_point(p)) snapped = sp->point;
+    const Eigen::Vector3d snapped = snap(p);
     r.landmarks.P.row(k) = snapped.transpose();
     const double rms = n ? std::sqrt(ss / n) : 0.05 * h;
     r.local_rms[std::size_t(k)] = rms;

@@ -17,9 +17,11 @@ struct DetectOptions {
   int iterations = 30;      // Gauss-Newton rounds of the final fit
   int candidates = 3;       // distinct coarse poses given a short fit (each also moved up and down)
   int candidate_iterations = 8;
+  int finalists = 2;        // the best candidates fitted to the end
   int max_modes = -1;       // shape modes used (-1: all)
   double sigma_mm = 2.0;    // scan-to-model noise against the model's prior (larger: closer to the mean)
   int sample_step = 3;      // every n-th template vertex drives the fit
+  bool estimate_scale = false;  // the scan's units are unknown: its size is searched for too
 };
 
 struct DetectResult {
@@ -29,6 +31,7 @@ struct DetectResult {
   align::RigidTransform pose;              // model (mm) -> scan: scale, rotation, translation
   Eigen::VectorXd coefficients;
   Mesh fitted;                             // the fitted model on the scan (template topology)
+  Eigen::MatrixXd ibug68;                  // 68 by 3: its iBUG points snapped to the scan (row k: number k + 1)
   double fit_rms = 0;                      // trimmed RMS distance model -> scan (scan units)
   int start = -1;                          // which coarse orientation won
   double ms = 0;
