@@ -91,6 +91,8 @@ int main(int argc, char** argv) {
   bu->add_option("-o,--output", build.out, "Rig to write (.glb)")->required();
   bu->add_option("--report", build.report, "Write a JSON report (per capture: correspondence, motion removed, sizes)");
   bu->add_flag("--trust-landmarks", build.trust_landmarks, "Pin every landmark as given (the seed paper)");
+  bu->add_flag("--detect-landmarks", build.detect_landmarks, "Captures without a landmark file get landmarks found automatically (facerig landmarks detect; needs --model); they are written beside the rig, in OUT-landmarks/");
+  bu->add_option("--model", build.model, "--detect-landmarks: the face model to fit (facerig model import / model build)");
   bu->add_flag("--quiet", build.quiet, "No progress output");
 
   PoseArgs pose;
@@ -132,7 +134,9 @@ int main(int argc, char** argv) {
   auto* tr = app.add_subcommand("transfer", "Give another face a base rig's shapes from its neutral alone: deformation transfer or the paper's bounding-box scaling");
   tr->add_option("base", tra.base, "Base rig (.glb)")->required();
   tr->add_option("--to", tra.to, "The target: a neutral scan (with --landmarks), a mesh in template topology, or a rig (it keeps its shapes)")->required();
-  tr->add_option("--landmarks", tra.landmarks, "facerig-48 landmarks of a raw neutral scan given to --to");
+  auto* tr_lm = tr->add_option("--landmarks", tra.landmarks, "facerig-48 landmarks of a raw neutral scan given to --to");
+  tr->add_flag("--detect-landmarks", tra.detect_landmarks, "--to is a raw scan without landmarks: find them automatically (needs --model)")->excludes(tr_lm);
+  tr->add_option("--model", tra.model, "--detect-landmarks: the face model to fit (facerig model import / model build)");
   tr->add_option("--method", tra.method, "deformation (Sumner & Popovic), bbox (the paper's eqs. 4-6) or none (zero shapes, a baseline)")->capture_default_str();
   tr->add_option("--units", tra.units, "Units of the --to mesh (mm cm dm m) when its file does not say; default: the base's");
   tr->add_option("-o,--output", tra.out, "Rig to write (.glb)")->required();
@@ -156,7 +160,7 @@ int main(int argc, char** argv) {
   ModelArgs mdl;
   auto* mo = app.add_subcommand("model", "Face models in template topology (mean + modes of one standard deviation, as GLB): build or import");
   mo->require_subcommand(1);
-  auto* mb = mo->add_subcommand("build", "A model from faces in template topology: generalised Procrustes, mean, principal components");
+  auto* mb = mo->add_subcommand("build", "A model from faces in template topology: generalised Procrustes, mean, principal components; rigs' shapes, averaged, become its expressions");
   mb->add_option("faces", mdl.faces, "Rigs (.glb) or corresponded meshes, two or more")->required();
   mb->add_option("--max-modes", mdl.max_modes, "Principal components kept (at most #faces - 1)")->capture_default_str();
   mb->add_flag("--scale", mdl.scale, "Align with a uniform scale too");

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <mutex>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <nlohmann/json.hpp>
@@ -106,13 +108,59 @@ int run_landmarks_check(const CheckLandmarksArgs& a) {
   return 0;
 }
 
+namespace {
+
+reconstruct::FaceModel read_template_model(const fs::path& path) {
+  reconstruct::FaceModel model = reconstruct::read_model(path);
+  if (model.mean.V.rows() != 9648)
+    throw file_error(path, "is not in template topology (" + std::to_string(model.mean.V.rows()) + " vertices, the template 9648)");
+  return model;
+}
+
+// The least sure point and the confidences as a landmark file keeps them.
+std::pair<int, nlohmann::json> confidences(const reconstruct::DetectResult& r) {
+  int low_i = 0;
+  nlohmann::json conf = nlohmann::json::object();
+  for (int k = 0; k < landmarks::kCount; ++k) {
+    if (r.confidence[std::size_t(k)] < r.confidence[std::size_t(low_i)]) low_i = k;
+    conf[std::string(landmarks::names()[std::size_t(k)])] = std::round(r.confidence[std::size_t(k)] * 1000) / 1000;
+  }
+  return {low_i, conf};
+}
+
+void write_detected(const fs::path& out, const reconstruct::DetectResult& r, const fs::path& model, const fs::path& mesh) {
+  landmarks::write_landmarks(out, r.landmarks, {{"detected_by", "facerig landmarks detect"}, {"model", model.filename().string()},
+                                                {"mesh", mesh.filename().string()}, {"confidence", confidences(r).second}});
+}
+
+// Detection for build and transfer: one model for every scan; each set of points is written
+// to out_dir/NAME.landmarks.json, with its confidences, to be looked at and mended.
+struct SubjectDetector {
+  reconstruct::FaceModel model;
+  fs::path model_path, out_dir;
+  std::mutex lock;
+  nlohmann::ordered_json report = nlohmann::ordered_json::object();
+
+  landmarks::Landmarks operator()(const std::string& name, const Mesh& scan, const geometry::MeshQuery& q,
+                                  const std::string& source) {
+    const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, q, model, {}, source);
+    const fs::path out = out_dir / (name + ".landmarks.json");
+    write_detected(out, r, model_path, source);
+    const auto [low_i, conf] = confidences(r);
+    const std::lock_guard<std::mutex> g(lock);
+    report[name] = {{"file", out.string()}, {"fit_rms", r.fit_rms}, {"ms", r.ms},
+                    {"least_sure", landmarks::names()[std::size_t(low_i)]}, {"least_confidence", r.confidence[std::size_t(low_i)]}};
+    return r.landmarks;
+  }
+};
+
+}  // namespace
+
 int run_landmarks_detect(const DetectLandmarksArgs& a) {
   if (a.use_texture) throw Error("landmarks detect: --use-texture is not implemented yet (geometry only)");
   Mesh scan = io::read_mesh(a.scan, {.load_texture = false});
   if (scan.units.empty() || a.units == "auto") scan.units = a.units;  // auto overrides: a GLB says metres whatever it holds
-  const reconstruct::FaceModel model = reconstruct::read_model(a.model);
-  if (model.mean.V.rows() != 9648)
-    throw file_error(a.model, "is not in template topology (" + std::to_string(model.mean.V.rows()) + " vertices, the template 9648)");
+  const reconstruct::FaceModel model = read_template_model(a.model);
   const geometry::MeshQuery q(scan.V, scan.F);
   reconstruct::DetectOptions o;
   o.max_modes = a.max_modes;
@@ -121,16 +169,11 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
     scan.units.clear();
   }
   const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, q, model, o, a.scan.string());
-  double low = 1;
-  int low_i = 0;
-  for (int k = 0; k < landmarks::kCount; ++k)
-    if (r.confidence[std::size_t(k)] < low) low = r.confidence[std::size_t(k)], low_i = k;
-  nlohmann::json conf = nlohmann::json::object();
-  for (int k = 0; k < landmarks::kCount; ++k) conf[std::string(landmarks::names()[std::size_t(k)])] = std::round(r.confidence[std::size_t(k)] * 1000) / 1000;
-  landmarks::write_landmarks(a.out, r.landmarks, {{"detected_by", "facerig landmarks detect"}, {"model", a.model.filename().string()},
-                                                  {"mesh", a.scan.filename().string()}, {"confidence", conf}});
+  const int low_i = confidences(r).first;
+  write_detected(a.out, r, a.model, a.scan);
   std::printf("detected 48 landmarks in %.0f ms: fit %.3g RMS (scan units), scale %.3f, turned %.1f deg; least sure: %s (%.2f)\n",
-              r.ms, r.fit_rms, r.pose.scale, r.pose.rotation_degrees(), std::string(landmarks::names()[std::size_t(low_i)]).c_str(), low);
+              r.ms, r.fit_rms, r.pose.scale, r.pose.rotation_degrees(), std::string(landmarks::names()[std::size_t(low_i)]).c_str(),
+              r.confidence[std::size_t(low_i)]);
   std::vector<fs::path> written{a.out};
   if (!a.report.empty()) {
     nlohmann::ordered_json j;
@@ -456,13 +499,29 @@ int run_build_average(const BuildArgs& a) {
 int run_build(const BuildArgs& a) {
   if (!a.average.empty()) return run_build_average(a);
   if (a.subject.empty()) throw Error("build: give a subject folder, or --average with several");
-  const io::Subject s = io::read_subject(a.subject);
+  if (a.detect_landmarks != !a.model.empty()) throw Error("build: --detect-landmarks and --model go together");
+  io::Subject s = io::read_subject(a.subject, a.detect_landmarks);
+  std::shared_ptr<SubjectDetector> detector;
+  if (a.detect_landmarks) {
+    detector = std::make_shared<SubjectDetector>();
+    detector->model = read_template_model(a.model);
+    detector->model_path = a.model;
+    detector->out_dir = a.out.parent_path() / (a.out.stem().string() + "-landmarks");
+    fs::create_directories(detector->out_dir);
+    s.detect_landmarks = [detector](const std::string& name, const Mesh& m, const geometry::MeshQuery& q, const std::string& source) {
+      return (*detector)(name, m, q, source);
+    };
+  }
   Progress progress("build", int(s.captures.size()), a.quiet);
   rig::BuildOptions opt;
   opt.trust_landmarks = a.trust_landmarks;
-  const rig::BuildResult b = rig::build_rig(s, opt, progress.callback());
+  rig::BuildResult b = rig::build_rig(s, opt, progress.callback());
   rig::write_rig(a.out, b.rig);
   std::vector<fs::path> written{a.out};
+  if (detector) {
+    b.report["detected_landmarks"] = detector->report;
+    for (const auto& [name, entry] : detector->report.items()) written.push_back(entry["file"].get<std::string>());
+  }
   if (!a.report.empty()) {
     write_file_atomically(a.report, b.report.dump(1) + "\n");
     written.push_back(a.report);
@@ -591,7 +650,9 @@ int run_transfer(const TransferArgs& a) {
   rig::Rig target;
   nlohmann::ordered_json report;
   const std::string ext = extension_of(a.to);
-  if (a.landmarks.empty()) {
+  if (a.detect_landmarks != !a.model.empty()) throw Error("transfer: --detect-landmarks and --model go together");
+  fs::path detected_file;
+  if (a.landmarks.empty() && !a.detect_landmarks) {
     // Already in template topology: a rig, or a mesh from correspond / reconstruct.
     target = read_face(a.to);
     if (target.neutral.V.rows() != base.neutral.V.rows() || target.neutral.F != base.neutral.F)
@@ -599,8 +660,20 @@ int run_transfer(const TransferArgs& a) {
                                  " vertices); give the scan's landmarks with --landmarks to put it into correspondence");
     report["target"] = "template topology as given";
   } else {
-    const Mesh scan = io::read_mesh(a.to);
-    const landmarks::Landmarks lm = landmarks::read_landmarks(a.landmarks);
+    Mesh scan = io::read_mesh(a.to);
+    landmarks::Landmarks lm;
+    if (a.detect_landmarks) {
+      if (scan.units.empty()) scan.units = !a.units.empty() ? a.units : base.neutral.units;
+      const geometry::MeshQuery q(scan.V, scan.F);
+      const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, q, read_template_model(a.model), {}, a.to.string());
+      const fs::path lm_out = a.out.parent_path() / (a.out.stem().string() + ".landmarks.json");
+      write_detected(lm_out, r, a.model, a.to);
+      detected_file = lm_out;
+      report["detected_landmarks"] = {{"file", lm_out.string()}, {"fit_rms", r.fit_rms}, {"ms", r.ms}};
+      lm = r.landmarks;
+    } else {
+      lm = landmarks::read_landmarks(a.landmarks);
+    }
     correspond::CorrespondResult c = correspond::correspond(scan, lm, {}, a.to.string());
     target.neutral = std::move(c.mesh);
     target.neutral.units = scan.units;
@@ -631,6 +704,7 @@ int run_transfer(const TransferArgs& a) {
   target.metadata["transfer"] = {{"base", a.base.string()}, {"method", a.method}, {"target", a.to.string()}};
   rig::write_rig(a.out, target);
   std::vector<fs::path> written{a.out};
+  if (!detected_file.empty()) written.push_back(detected_file);
   report["transfer"] = t.report;
   report["own_shapes_kept"] = kept;
   report["ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -738,11 +812,15 @@ int run_speak(const SpeakArgs& a) {
 int run_model_build(const ModelArgs& a) {
   std::vector<Mesh> faces;
   std::vector<std::string> names;
+  std::vector<rig::Rig> rigs;
   for (const auto& p : a.faces) {
-    faces.push_back(read_face(p).neutral);
+    rigs.push_back(read_face(p));
+    faces.push_back(rigs.back().neutral);
     names.push_back(p.stem().string());
   }
-  const reconstruct::FaceModel m = reconstruct::model_from_faces(faces, names, a.max_modes, a.scale);
+  reconstruct::FaceModel m = reconstruct::model_from_faces(faces, names, a.max_modes, a.scale);
+  // Rigs bring their expressions: the model fits a scan that smiles (landmarks detect).
+  reconstruct::set_expressions_from_rigs(m, rigs);
   reconstruct::write_model(a.out, m);
   print_written({a.out});
   return 0;

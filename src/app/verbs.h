@@ -62,6 +62,8 @@ int run_correspond(const CorrespondArgs& args);
 struct BuildArgs {
   std::filesystem::path subject, out, report;
   std::vector<std::filesystem::path> average;  // subject folders or rig GLBs to average
+  bool detect_landmarks = false;  // captures without landmarks get detected ones (needs model)
+  std::filesystem::path model;
   bool trust_landmarks = false;
   bool quiet = false;
 };
@@ -103,6 +105,8 @@ int run_caricature(const CaricatureArgs& args);
 
 struct TransferArgs {
   std::filesystem::path base, to, landmarks, out, report;
+  bool detect_landmarks = false;  // --to is a raw scan whose landmarks are detected (needs model)
+  std::filesystem::path model;
   std::string method = "deformation";
   std::string units;  // of the --to mesh when its file does not say
   bool quiet = false;

@@ -14,7 +14,7 @@ const CaptureEntry* Subject::find(const std::string& n) const {
   return nullptr;
 }
 
-Subject parse_subject(std::string_view text, const fs::path& dir, const std::string& source) {
+Subject parse_subject(std::string_view text, const fs::path& dir, const std::string& source, bool landmarks_optional) {
   // Deeper values are dropped unbuilt: copying them into a CaptureEntry recurses and would
   // overflow the stack. A subject file has 4 levels.
   constexpr int max_depth = 64;
@@ -74,8 +74,8 @@ Subject parse_subject(std::string_view text, const fs::path& dir, const std::str
     }
     if (c.landmarks && !c.landmark_vertices.is_null())
       throw Error(where + " gives both \"landmarks\" and \"landmark_vertices\"; keep one");
-    if (!c.landmarks && c.landmark_vertices.is_null())
-      throw Error(where + " has neither \"landmarks\" nor \"landmark_vertices\"");
+    if (!c.landmarks && c.landmark_vertices.is_null() && !landmarks_optional)
+      throw Error(where + " has neither \"landmarks\" nor \"landmark_vertices\" (or let facerig find them: --detect-landmarks)");
     for (const char* key : {"gltf_mesh", "morph_target"})
       if (e.contains(key) && !e[key].is_string()) throw Error(where + ": \"" + key + "\" must be a string");
     if (e.contains("gltf_mesh")) c.gltf_mesh = e["gltf_mesh"].get<std::string>();
@@ -90,14 +90,14 @@ Subject parse_subject(std::string_view text, const fs::path& dir, const std::str
   return s;
 }
 
-Subject read_subject(const fs::path& dir_or_file) {
+Subject read_subject(const fs::path& dir_or_file, bool landmarks_optional) {
   std::error_code ec;
   const bool is_dir = fs::is_directory(dir_or_file, ec);
   const fs::path file = is_dir ? dir_or_file / "subject.json" : dir_or_file;
   const fs::path dir = is_dir ? dir_or_file : dir_or_file.parent_path();
   if (!fs::exists(file, ec))
     throw file_error(file, is_dir ? "no subject.json in this folder" : "no such file");
-  Subject s = parse_subject(read_file(file), dir, file.string());
+  Subject s = parse_subject(read_file(file), dir, file.string(), landmarks_optional);
   for (const auto& c : s.captures) {
     if (!fs::is_regular_file(c.mesh, ec))
       throw Error(file.string() + ": expression '" + c.name + "': mesh " + c.mesh.string() + " not found");
@@ -129,13 +129,17 @@ Capture load_capture(const Subject& s, const CaptureEntry& e, bool all_textures)
     for (auto& t : c.mesh.targets) t.D *= f;
   }
   c.mesh.units = s.units;
+  c.surface = std::make_shared<const geometry::MeshQuery>(c.mesh.V, c.mesh.F);
   if (e.landmarks) {
     c.landmarks = landmarks::read_landmarks(*e.landmarks);
-  } else {
+  } else if (!e.landmark_vertices.is_null()) {
     c.landmarks = landmarks::landmarks_from_vertices(e.landmark_vertices, c.mesh.V,
                                                      e.mesh.string() + " (" + where + ")");
+  } else {
+    if (!s.detect_landmarks)
+      throw Error((s.dir / "subject.json").string() + ": " + where + " has no landmarks and nothing was asked to find them");
+    c.landmarks = s.detect_landmarks(e.name, c.mesh, *c.surface, e.mesh.string() + " (" + where + ")");
   }
-  c.surface = std::make_shared<const geometry::MeshQuery>(c.mesh.V, c.mesh.F);
   landmarks::check_on_surface(c.landmarks, *c.surface,
                               (e.landmarks ? e.landmarks->string() : e.mesh.string()) + " (" + where + ")");
   return c;

@@ -1,6 +1,7 @@
 // A subject directory: one person's captures (shared/design/subject-format.md).
 #pragma once
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -26,22 +27,32 @@ struct CaptureEntry {
   std::string morph_target;             // glTF: which morph target, applied at weight 1
 };
 
+/// Finds the 48 landmarks on a capture that has no landmark file (automatic detection):
+/// the capture's name ("neutral", ...), its mesh and surface; `source` names the mesh in errors.
+/// Called from parallel tasks (one per capture): must be thread-safe.
+using LandmarkDetector = std::function<landmarks::Landmarks(const std::string& capture, const Mesh& mesh,
+                                                            const geometry::MeshQuery& surface, const std::string& source)>;
+
 struct Subject {
   std::filesystem::path dir;
   std::string name;
   std::string units;                    // mm, cm, dm or m
   std::vector<CaptureEntry> captures;   // neutral first, then in file order
+  /// Set by the caller: used for entries with neither "landmarks" nor "landmark_vertices"
+  /// (allowed only when read_subject was told so).
+  LandmarkDetector detect_landmarks;
 
   const CaptureEntry* find(const std::string& name) const;
 };
 
 /// Reads DIR/subject.json (or the file itself when given) and checks every named file
-/// exists. Errors name the file and the entry.
-Subject read_subject(const std::filesystem::path& dir_or_file);
+/// exists. Errors name the file and the entry. With `landmarks_optional`, an entry may
+/// name no landmarks (they are to be detected: set Subject::detect_landmarks).
+Subject read_subject(const std::filesystem::path& dir_or_file, bool landmarks_optional = false);
 
 /// Parses subject.json text; `dir` resolves relative paths, files are not checked.
 Subject parse_subject(std::string_view json_text, const std::filesystem::path& dir,
-                      const std::string& source);
+                      const std::string& source, bool landmarks_optional = false);
 
 /// A capture loaded: its mesh and its 48 landmarks, checked to lie on the mesh.
 struct Capture {

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "caricature/average.h"
+#include "align/rigid.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "correspond/correspond.h"
@@ -77,6 +79,26 @@ FaceModel model_from_faces(const std::vector<Mesh>& faces, const std::vector<std
   m.mean.targets.clear();
   m.source = "principal components of " + std::to_string(faces.size()) + " faces";
   return m;
+}
+
+void set_expressions_from_rigs(FaceModel& model, const std::vector<rig::Rig>& rigs) {
+  std::vector<std::string> order;
+  std::map<std::string, std::pair<Eigen::MatrixXd, int>> sum;
+  for (const auto& r : rigs) {
+    if (r.neutral.V.rows() != model.mean.V.rows())
+      throw Error("a rig of " + std::to_string(r.neutral.V.rows()) + " vertices is not in the model's topology (" +
+                  std::to_string(model.mean.V.rows()) + ")");
+    const align::RigidTransform T = align::weighted_procrustes(r.neutral.V, model.mean.V, {}, true);
+    for (const auto& s : r.shapes) {
+      const Eigen::MatrixXd D = T.scale * s.D * T.R.transpose();
+      auto [it, fresh] = sum.try_emplace(s.name, Eigen::MatrixXd::Zero(D.rows(), 3), 0);
+      if (fresh) order.push_back(s.name);
+      it->second.first += D;
+      ++it->second.second;
+    }
+  }
+  model.expressions.clear();
+  for (const auto& name : order) model.expressions.push_back({name, sum[name].first / sum[name].second});
 }
 
 FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::function<void(int, int)>& progress,

@@ -9,6 +9,7 @@
 
 #include "core/mesh.h"
 #include "reconstruct/ibug_layout.h"
+#include "rig/rig.h"
 
 namespace facerig::reconstruct {
 
@@ -26,6 +27,12 @@ struct FaceModel {
 /// Procrustes, the mean, and up to `max_modes` principal components (#faces - 1 at most).
 FaceModel model_from_faces(const std::vector<Mesh>& faces, const std::vector<std::string>& names,
                            int max_modes = 50, bool with_scale = false);
+
+/// The model's expressions from rigs of people (template topology): per shape name, the mean
+/// of the rigs' displacements, each turned and scaled into the model's frame by the similarity
+/// that takes its neutral onto the model's mean. Replaces `model.expressions`; throws when a
+/// rig is not in template topology.
+void set_expressions_from_rigs(FaceModel& model, const std::vector<rig::Rig>& rigs);
 
 /// ICT-FaceKit's identity model, resampled into the template: its generic neutral is put
 /// into correspondence through its facerig-48 landmark vertices (DIR/facerig48.json), and each

@@ -5,7 +5,12 @@
 #include <Eigen/Geometry>
 #include <cstdio>
 
+#include <nlohmann/json.hpp>
+
+#include "core/files.h"
+#include "core/image.h"
 #include "io/mesh_io.h"
+#include "rig/rig.h"
 #include "io/subject.h"
 #include "reconstruct/detect.h"
 #include "reconstruct/model.h"
@@ -16,14 +21,36 @@ using namespace facerig;
 
 namespace {
 
+// Three sample people: their neutrals' modes, and their rigs' shapes as the expressions.
 const reconstruct::FaceModel& people_model() {
   static const reconstruct::FaceModel m = [] {
     std::vector<Mesh> faces;
-    for (unsigned seed : {1u, 2u, 3u}) faces.push_back(test::sample_rig(seed).neutral);
-    return reconstruct::model_from_faces(faces, {"s1", "s2", "s3"});
+    std::vector<rig::Rig> rigs;
+    for (unsigned seed : {1u, 2u, 3u}) {
+      faces.push_back(test::sample_rig(seed).neutral);
+      rigs.push_back(test::sample_rig(seed));
+    }
+    reconstruct::FaceModel model = reconstruct::model_from_faces(faces, {"s1", "s2", "s3"});
+    reconstruct::set_expressions_from_rigs(model, rigs);
+    return model;
   }();
   return m;
 }
+
+// Person 4's subject with no landmark files: a subject.json naming the meshes only.
+fs::path bare_subject(const std::string& name) {
+  const fs::path src = test::sample_subject(4), dir = test::scratch(name);
+  auto doc = nlohmann::json::parse(read_file(src / "subject.json"));
+  for (auto& [expr, e] : doc["expressions"].items()) {
+    e["mesh"] = (src / e["mesh"].get<std::string>()).string();
+    e.erase("landmarks");
+  }
+  write_file_atomically(dir / "subject.json", doc.dump(1));
+  return dir;
+}
+
+// Mean distance between corresponding rows.
+double mean_apart(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) { return (A - B).rowwise().norm().mean(); }
 
 struct Scan {
   Mesh mesh;
@@ -104,4 +131,100 @@ TEST(DetectLandmarks, CliWritesALandmarkFileWithConfidencesAndRefusesWhatItCanno
   EXPECT_NE(r.exit_code, 0);
   EXPECT_FALSE(fs::exists(dir / "t.json"));
   EXPECT_FALSE(fs::exists(dir / "m.json"));
+}
+
+TEST(DetectLandmarks, ModelExpressionsFromRigsAreTurnedIntoTheModelsFrame) {
+  // A rig turned 90 degrees brings the same expressions as the rig itself.
+  const rig::Rig& a = test::sample_rig(1);
+  rig::Rig b = a;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  b.neutral.V = a.neutral.V * R.transpose();
+  for (auto& t : b.shapes) t.D = t.D * R.transpose();
+  reconstruct::FaceModel m = reconstruct::model_from_faces({a.neutral, test::sample_rig(2).neutral}, {"a", "s2"});
+  reconstruct::FaceModel from_a = m, from_b = m;
+  reconstruct::set_expressions_from_rigs(from_a, {a});
+  reconstruct::set_expressions_from_rigs(from_b, {b});
+  ASSERT_EQ(from_a.expressions.size(), a.shapes.size());
+  for (std::size_t k = 0; k < a.shapes.size(); ++k) {
+    EXPECT_EQ(from_b.expressions[k].name, a.shapes[k].name);
+    EXPECT_LT(test::worst(from_a.expressions[k].D, from_b.expressions[k].D), 1e-6);
+    EXPECT_GT(from_a.expressions[k].D.rowwise().norm().maxCoeff(), 1.0);  // mm: a real expression
+  }
+}
+
+TEST(DetectLandmarks, BuildFindsTheLandmarksOfScansWithoutFilesAndGivesTheSameRig) {
+  const fs::path dir = bare_subject("detect-build"), model = dir / "model.glb", out = dir / "out" / "rig.glb";
+  reconstruct::write_model(model, people_model());
+  auto r = test::run_cli("build '" + dir.string() + "' -o '" + out.string() + "' --quiet");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--detect-landmarks"), std::string::npos) << r.output;
+  r = test::run_cli("build '" + dir.string() + "' --detect-landmarks -o '" + out.string() + "' --quiet");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--model"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  r = test::run_cli("build '" + dir.string() + "' --detect-landmarks --model '" + model.string() + "' -o '" + out.string() +
+                    "' --report '" + (dir / "r.json").string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // Each capture's points are written beside the rig, close to the given ones.
+  const fs::path given = test::sample_subject(4);
+  for (const char* e : {"neutral", "joy", "surprise"}) {
+    const auto lm = landmarks::read_landmarks(dir / "out" / "rig-landmarks" / (std::string(e) + ".landmarks.json"));
+    EXPECT_LT(errors(lm, landmarks::read_landmarks(given / (std::string(e) + ".landmarks.json"))).first, 2.5) << e;
+  }
+  // The rig's shapes against the rig from the given landmarks (measured 0.5-0.8 mm apart,
+  // for shapes of 1-5 mm).
+  const rig::Rig detected = rig::read_rig(out), &from_given = test::sample_rig(4);
+  ASSERT_EQ(detected.shapes.size(), from_given.shapes.size());
+  for (const auto& shape : from_given.shapes) {
+    const auto* d = detected.find(shape.name);
+    ASSERT_NE(d, nullptr) << shape.name;
+    const double apart = mean_apart(d->D, shape.D), size = shape.D.rowwise().norm().mean();
+    std::printf("%-9s detected - given %.2f mm mean (the shape: %.2f)\n", shape.name.c_str(), apart, size);
+    EXPECT_LT(apart, 1.5) << shape.name;
+    EXPECT_LT(apart, 0.6 * size + 0.3) << shape.name;
+  }
+  const auto report = nlohmann::json::parse(read_file(dir / "r.json"));
+  EXPECT_EQ(report["detected_landmarks"].size(), 7u);
+}
+
+TEST(DetectLandmarks, TransferFindsTheTargetScansLandmarks) {
+  const fs::path dir = test::scratch("detect-transfer"), model = dir / "model.glb", base = dir / "base.glb";
+  reconstruct::write_model(model, people_model());
+  rig::write_rig(base, test::sample_rig(1));
+  const fs::path scan = test::sample_subject(4) / "neutral.ply";
+  auto r = test::run_cli("transfer '" + base.string() + "' --to '" + scan.string() + "' --detect-landmarks --model '" +
+                         model.string() + "' -o '" + (dir / "t.glb").string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "t.landmarks.json"));
+  r = test::run_cli("transfer '" + base.string() + "' --to '" + scan.string() + "' --landmarks '" +
+                    (test::sample_subject(4) / "neutral.landmarks.json").string() + "' -o '" + (dir / "g.glb").string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const rig::Rig detected = rig::read_rig(dir / "t.glb"), given = rig::read_rig(dir / "g.glb");
+  ASSERT_EQ(detected.shapes.size(), given.shapes.size());
+  EXPECT_LT(mean_apart(detected.neutral.V, given.neutral.V), 2.0);  // mm: the same face, sampled a little apart
+  for (std::size_t k = 0; k < given.shapes.size(); ++k) EXPECT_LT(mean_apart(detected.shapes[k].D, given.shapes[k].D), 1.0) << given.shapes[k].name;
+  r = test::run_cli("transfer '" + base.string() + "' --to '" + scan.string() + "' --detect-landmarks -o '" + (dir / "x.glb").string() + "'");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir / "x.glb"));
+}
+
+TEST(DetectLandmarks, RenderDrawsThePointsOnTheFace) {
+  const fs::path dir = test::scratch("detect-render");
+  const fs::path scan = test::sample_subject(4) / "neutral.ply", lm = test::sample_subject(4) / "neutral.landmarks.json";
+  auto r = test::run_cli("render '" + scan.string() + "' --landmarks '" + lm.string() + "' --compare '" + lm.string() + "' -o '" +
+                         (dir / "p.png").string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Image im = read_image(dir / "p.png");
+  int red = 0, blue = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      const auto* p = im.at(x, y);
+      red += p[0] > 200 && p[1] < 60 && p[2] < 60;
+      blue += p[2] > 200 && p[0] < 60 && p[1] < 90;
+    }
+  // 48 dots of 5 by 5 pixels or more; the red ones on top of the blue ones where they coincide.
+  EXPECT_GT(red, 48 * 20);
+  EXPECT_LT(blue, red);
+  r = test::run_cli("render '" + scan.string() + "' --compare '" + lm.string() + "' -o '" + (dir / "q.png").string() + "'");
+  EXPECT_NE(r.exit_code, 0);
 }
