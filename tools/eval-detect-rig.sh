@@ -14,7 +14,7 @@ mkdir -p "$out"
 [ -f "$models/ict.glb" ] || "$fr" model import --ict "$shared/data/ict" --expressions "$shared/data/ict/expressions" --max-modes 100 --quiet -o "$models/ict.glb" >/dev/null
 [ -f "$models/sfm.glb" ] || "$fr" model import --sfm "$shared/data/sfm/sfm_shape_3448.bin" \
   --expressions "$shared/data/sfm/expression_blendshapes_3448.bin" --max-modes 100 --quiet -o "$models/sfm.glb" >/dev/null
-echo "| subject | shape | given: error vs truth mm (p95) | detected: error vs truth mm (p95) | detected - given mm (p95) | shape size mm |"
+echo "| subject | shape | given: error vs truth mm (p95) | detected: error vs truth mm (p95) | detected - given mm (p95) | true shape mm |"
 echo "|---|---|---|---|---|---|"
 for s in ict-s001 ict-s002 sfm-s001; do
   m="${s%%-*}"
@@ -33,8 +33,12 @@ json.dump(s, open(dst, 'w'), indent=1)
 PY
   "$fr" build "$src" -o "$out/$s-given.glb" --quiet >/dev/null
   "$fr" build "$out/$s-bare" --detect-landmarks --model "$models/$m.glb" -o "$out/$s-detected.glb" --quiet >/dev/null
-  "$PY" "$shared/tools/eval/eval_rig.py" "$src" "$out/$s-given.glb" > "$out/$s-given.eval.json"
-  "$PY" "$shared/tools/eval/eval_rig.py" "$src" "$out/$s-detected.glb" > "$out/$s-detected.eval.json"
+  # eval_rig.py reads GLB positions as stored (metres) against mm truth: it scores a copy
+  # labelled as metres that holds mm numbers (as tools/eval-rig-sim-dev.sh does).
+  for k in given detected; do
+    "$fr" convert --quiet "$out/$s-$k.glb" --units m -o "$out/$s-$k.mm.glb" >/dev/null
+    "$PY" "$shared/tools/eval/eval_rig.py" "$src" "$out/$s-$k.mm.glb" > "$out/$s-$k.eval.json"
+  done
   "$PY" tools/eval/compare_rigs.py "$out/$s-given.glb" "$out/$s-detected.glb" --json > "$out/$s-compare.json"
   "$PY" - "$s" "$out/$s-given.eval.json" "$out/$s-detected.eval.json" "$out/$s-compare.json" <<'PY'
 import json, sys
@@ -47,6 +51,7 @@ for name, cmp in c['shapes'].items():
     def fmt(e):
         err = e.get('error', e)
         return f"{err['mean']:.2f} ({err['p95']:.2f})" if 'mean' in err else '?'
-    print(f"| {s} | {name} | {fmt(eg)} | {fmt(ed)} | {cmp['mean']:.2f} ({cmp['p95']:.2f}) | {cmp['size']:.2f} |")
+    size = eg.get('true_size', {}).get('mean', float('nan'))
+    print(f"| {s} | {name} | {fmt(eg)} | {fmt(ed)} | {cmp['mean']:.2f} ({cmp['p95']:.2f}) | {size:.2f} |")
 PY
 done

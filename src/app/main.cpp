@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   de->add_option("--model", det.model, "A face model in template topology (facerig model import / model build)")->required();
   de->add_option("--units", det.units, "The scan's units when its file does not say (mm, cm, dm, m), or auto: unknown (overriding the file), the face's size is searched for");
   de->add_option("--max-modes", det.max_modes, "Fit only the first N modes (default: all)");
-  de->add_flag("--use-texture", det.use_texture, "Refine eye and lip points from the scan's texture (not implemented yet: refused)");
+  de->add_flag("--use-texture", det.use_texture, "Refine the outer lip and eyelid points from the scan's registered texture (redness edges, dark lid lines)");
   de->add_option("--report", det.report, "Write per-point confidence, the pose and the fit as JSON");
   de->add_option("-o,--output", det.out, "Landmark file to write (facerig-48 JSON)")->required();
   de->add_flag("--quiet", det.quiet, "No progress output");

@@ -39,6 +39,7 @@
 #include "reconstruct/model.h"
 #include "reconstruct/reconstruct.h"
 #include "reconstruct/detect.h"
+#include "reconstruct/detect_texture.h"
 #include "speech/tts.h"
 #include "speech/visemes.h"
 #include "speech/builtin_visemes.h"
@@ -157,8 +158,9 @@ struct SubjectDetector {
 }  // namespace
 
 int run_landmarks_detect(const DetectLandmarksArgs& a) {
-  if (a.use_texture) throw Error("landmarks detect: --use-texture is not implemented yet (geometry only)");
-  Mesh scan = io::read_mesh(a.scan, {.load_texture = false});
+  Mesh scan = io::read_mesh(a.scan, {.load_texture = a.use_texture});
+  if (a.use_texture && (scan.texture.empty() || !scan.has_uv()))
+    throw file_error(a.scan, "has no registered texture (texture coordinates and an image) for --use-texture");
   if (scan.units.empty() || a.units == "auto") scan.units = a.units;  // auto overrides: a GLB says metres whatever it holds
   const reconstruct::FaceModel model = read_template_model(a.model);
   const geometry::MeshQuery q(scan.V, scan.F);
@@ -168,7 +170,16 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
     o.estimate_scale = true;
     scan.units.clear();
   }
-  const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, q, model, o, a.scan.string());
+  reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, q, model, o, a.scan.string());
+  nlohmann::ordered_json texture_report;
+  if (a.use_texture) {
+    const auto t = reconstruct::refine_with_texture(r.landmarks, scan, q, r.face_axes, 0.015 * r.face_size);
+    r.landmarks = t.landmarks;
+    texture_report["refined"] = t.refined;
+    for (int k = 0; k < landmarks::kCount; ++k)
+      if (t.moved[std::size_t(k)] > 0) texture_report["moved"][std::string(landmarks::names()[std::size_t(k)])] = t.moved[std::size_t(k)];
+    std::printf("texture: %d of the 8 lip and eyelid points moved\n", t.refined);
+  }
   const int low_i = confidences(r).first;
   write_detected(a.out, r, a.model, a.scan);
   std::printf("detected 48 landmarks in %.0f ms: fit %.3g RMS (scan units), scale %.3f, turned %.1f deg; least sure: %s (%.2f)\n",
@@ -191,6 +202,7 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
     j["coefficients"] = std::vector<double>(r.coefficients.data(), r.coefficients.data() + r.coefficients.size());
     for (int k = 0; k < landmarks::kCount; ++k)
       j["points"][std::string(landmarks::names()[std::size_t(k)])] = {{"confidence", r.confidence[std::size_t(k)]}, {"local_rms", r.local_rms[std::size_t(k)]}};
+    if (a.use_texture) j["texture"] = texture_report;
     // The fitted model's iBUG-68 points on the scan, keyed by iBUG number (scan units).
     for (int i = 0; i < 68; ++i)
       if (r.ibug68.row(i).allFinite()) j["ibug68"][std::to_string(i + 1)] = {r.ibug68(i, 0), r.ibug68(i, 1), r.ibug68(i, 2)};

@@ -523,6 +523,8 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   // reach must not snap through the head to its far side: the closest among points not
   // behind it (probed from p moved out of the face).
   const Eigen::Vector3d out_dir = T.R * mf.axes.col(2);
+  r.face_axes = T.R * mf.axes;
+  r.face_size = h;
   auto snap = [&](const Eigen::Vector3d& p) {
     Eigen::Vector3d snapped = p;
     double best_d = 1e300;

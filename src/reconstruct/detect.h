@@ -32,6 +32,8 @@ struct DetectResult {
   Eigen::VectorXd coefficients;
   Mesh fitted;                             // the fitted model on the scan (template topology)
   Eigen::MatrixXd ibug68;                  // 68 by 3: its iBUG points snapped to the scan (row k: number k + 1)
+  Eigen::Matrix3d face_axes = Eigen::Matrix3d::Identity();  // columns: the subject's left, up, out (scan frame)
+  double face_size = 0;                    // h (nose bridge to chin) of the fitted face, scan units
   double fit_rms = 0;                      // trimmed RMS distance model -> scan (scan units)
   int start = -1;                          // which coarse orientation won
   double ms = 0;

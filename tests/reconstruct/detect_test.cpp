@@ -13,6 +13,7 @@
 #include "rig/rig.h"
 #include "io/subject.h"
 #include "reconstruct/detect.h"
+#include "reconstruct/detect_texture.h"
 #include "reconstruct/model.h"
 #include "test_support.h"
 
@@ -124,9 +125,19 @@ TEST(DetectLandmarks, CliWritesALandmarkFileWithConfidencesAndRefusesWhatItCanno
   EXPECT_LT(errors(lm, person4().truth).first, 2.5);
   r = test::run_cli("landmarks check '" + (dir / "lm.json").string() + "' '" + scan.string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  r = test::run_cli(base + " --use-texture -o '" + (dir / "t.json").string() + "'");
+  // --use-texture on a textured scan reports what it moved; on a scan without a texture it is refused.
+  r = test::run_cli(base + " --use-texture -o '" + (dir / "tex.json").string() + "' --report '" + (dir / "tex.r.json").string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(nlohmann::json::parse(read_file(dir / "tex.r.json")).contains("texture"));
+  EXPECT_LT(errors(landmarks::read_landmarks(dir / "tex.json"), person4().truth).first, 2.5);
+  Mesh bare;
+  bare.V = person4().mesh.V;
+  bare.F = person4().mesh.F;
+  io::write_mesh(dir / "bare.ply", bare);
+  r = test::run_cli("landmarks detect '" + (dir / "bare.ply").string() + "' --model '" + (dir / "model.glb").string() +
+                    "' --use-texture -o '" + (dir / "t.json").string() + "'");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find("not implemented"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no registered texture"), std::string::npos) << r.output;
   r = test::run_cli("landmarks detect '" + scan.string() + "' --model '" + scan.string() + "' -o '" + (dir / "m.json").string() + "'");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_FALSE(fs::exists(dir / "t.json"));
@@ -227,4 +238,53 @@ TEST(DetectLandmarks, RenderDrawsThePointsOnTheFace) {
   EXPECT_LT(blue, red);
   r = test::run_cli("render '" + scan.string() + "' --compare '" + lm.string() + "' -o '" + (dir / "q.png").string() + "'");
   EXPECT_NE(r.exit_code, 0);
+}
+
+TEST(DetectLandmarks, TextureMovesLipAndLidPointsToTheEdgesTheyStandFor) {
+  // A flat patch (mm, facing +z) whose texture is skin with a red lip above y = 0 and a dark
+  // lid line at y = 10: geometry cannot say where those are, the texture can.
+  const int n = 61;
+  Mesh m;
+  m.V.resize(n * n, 3);
+  m.TC.resize(n * n, 2);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.V.row(j * n + i) << -15 + 0.5 * i, -10 + 0.5 * j, 0;
+      m.TC.row(j * n + i) << i / double(n - 1), j / double(n - 1);
+    }
+  m.F.resize(2 * (n - 1) * (n - 1), 3);
+  for (int j = 0, f = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      m.F.row(f++) << j * n + i, j * n + i + 1, (j + 1) * n + i + 1;
+      m.F.row(f++) << j * n + i, (j + 1) * n + i + 1, (j + 1) * n + i;
+    }
+  m.FTC = m.F;
+  m.texture.width = m.texture.height = 300;
+  m.texture.channels = 3;
+  m.texture.pixels.resize(300 * 300 * 3);
+  for (int y = 0; y < 300; ++y)
+    for (int x = 0; x < 300; ++x) {
+      const double ymm = -10 + 30.0 * (299 - y) / 299;  // image rows top down, v up
+      std::uint8_t* p = m.texture.at(x, y);
+      const bool lip = ymm > 0 && ymm < 6, lid = std::abs(ymm - 10) < 0.6;
+      p[0] = lid ? 40 : lip ? 190 : 200;
+      p[1] = lid ? 30 : lip ? 80 : 150;
+      p[2] = lid ? 30 : lip ? 90 : 130;
+    }
+  const geometry::MeshQuery q(m.V, m.F);
+  landmarks::Landmarks lm;
+  lm.P.setZero(landmarks::kCount, 3);
+  for (int k = 0; k < landmarks::kCount; ++k) lm.P.row(k) << 0, 15, 0;  // flat skin: nothing to find
+  lm.P.row(landmarks::index_of("lip_lower_outer_l")) << 2, 1.5, 0;       // 1.5 mm inside the lip
+  lm.P.row(landmarks::index_of("lip_upper_outer_l")) << 2, 4.5, 0;       // 1.5 mm inside its top edge at 6
+  lm.P.row(landmarks::index_of("eye_upper_l")) << -5, 11.2, 0;           // 1.2 mm above the lid line
+  const auto t = reconstruct::refine_with_texture(lm, m, q, Eigen::Matrix3d::Identity(), 3.6);
+  EXPECT_NEAR(t.landmarks.P(landmarks::index_of("lip_lower_outer_l"), 1), 0.0, 0.4);
+  EXPECT_NEAR(t.landmarks.P(landmarks::index_of("lip_upper_outer_l"), 1), 6.0, 0.4);
+  EXPECT_NEAR(t.landmarks.P(landmarks::index_of("eye_upper_l"), 1), 10.0, 0.4);
+  EXPECT_NEAR(t.landmarks.P(landmarks::index_of("eye_upper_l"), 0), -5.0, 1e-6);  // along up only
+  // On flat skin nothing moves; the other points are not the texture's to move.
+  EXPECT_EQ(t.moved[std::size_t(landmarks::index_of("eye_lower_r"))], 0.0);
+  EXPECT_EQ(t.moved[std::size_t(landmarks::index_of("nose_tip"))], 0.0);
+  EXPECT_EQ(t.refined, 3);
 }
