@@ -39,7 +39,7 @@ PY
     "$fr" convert --quiet "$out/$s-$k.glb" --units m -o "$out/$s-$k.mm.glb" >/dev/null
     "$PY" "$shared/tools/eval/eval_rig.py" "$src" "$out/$s-$k.mm.glb" > "$out/$s-$k.eval.json"
   done
-  "$PY" tools/eval/compare_rigs.py "$out/$s-given.glb" "$out/$s-detected.glb" --json > "$out/$s-compare.json"
+  "$PY" "$here/tools/eval/compare_rigs.py" "$out/$s-given.glb" "$out/$s-detected.glb" --json > "$out/$s-compare.json"
   "$PY" - "$s" "$out/$s-given.eval.json" "$out/$s-detected.eval.json" "$out/$s-compare.json" <<'PY'
 import json, sys
 s, g, d, c = sys.argv[1:5]

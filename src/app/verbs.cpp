@@ -140,14 +140,18 @@ struct SubjectDetector {
   reconstruct::FaceModel model;
   fs::path model_path, out_dir;
   std::mutex lock;
-  nlohmann::ordered_json report = nlohmann::ordered_json::object();
+  nlohmann::json report = nlohmann::json::object();  // by capture name (sorted: tasks finish in any order)
 
-  landmarks::Landmarks operator()(const std::string& name, const Mesh& scan, const geometry::MeshQuery& q,
-                                  const std::string& source) {
+  landmarks::Landmarks operator()(const std::string& name, const fs::path& mesh_file, const Mesh& scan,
+                                  const geometry::MeshQuery& q, const std::string& source) {
     const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, q, model, {}, source);
     const fs::path out = out_dir / (name + ".landmarks.json");
-    write_detected(out, r, model_path, source);
-    const auto [low_i, conf] = confidences(r);
+    {
+      const std::lock_guard<std::mutex> g(lock);
+      fs::create_directories(out_dir);  // only once something is detected
+    }
+    write_detected(out, r, model_path, mesh_file);
+    const int low_i = confidences(r).first;
     const std::lock_guard<std::mutex> g(lock);
     report[name] = {{"file", out.string()}, {"fit_rms", r.fit_rms}, {"ms", r.ms},
                     {"least_sure", landmarks::names()[std::size_t(low_i)]}, {"least_confidence", r.confidence[std::size_t(low_i)]}};
@@ -158,6 +162,13 @@ struct SubjectDetector {
 }  // namespace
 
 int run_landmarks_detect(const DetectLandmarksArgs& a) {
+  if (!a.units.empty() && a.units != "auto") {
+    try {
+      metres_per_unit(a.units);
+    } catch (const Error& e) {
+      throw Error(std::string("landmarks detect --units: ") + e.what() + " or auto");
+    }
+  }
   Mesh scan = io::read_mesh(a.scan, {.load_texture = a.use_texture});
   if (a.use_texture && (scan.texture.empty() || !scan.has_uv()))
     throw file_error(a.scan, "has no registered texture (texture coordinates and an image) for --use-texture");
@@ -509,7 +520,10 @@ int run_build_average(const BuildArgs& a) {
 }  // namespace
 
 int run_build(const BuildArgs& a) {
-  if (!a.average.empty()) return run_build_average(a);
+  if (!a.average.empty()) {
+    if (a.detect_landmarks || !a.model.empty()) throw Error("build: --detect-landmarks is for one subject, not --average");
+    return run_build_average(a);
+  }
   if (a.subject.empty()) throw Error("build: give a subject folder, or --average with several");
   if (a.detect_landmarks != !a.model.empty()) throw Error("build: --detect-landmarks and --model go together");
   io::Subject s = io::read_subject(a.subject, a.detect_landmarks);
@@ -519,10 +533,8 @@ int run_build(const BuildArgs& a) {
     detector->model = read_template_model(a.model);
     detector->model_path = a.model;
     detector->out_dir = a.out.parent_path() / (a.out.stem().string() + "-landmarks");
-    fs::create_directories(detector->out_dir);
-    s.detect_landmarks = [detector](const std::string& name, const Mesh& m, const geometry::MeshQuery& q, const std::string& source) {
-      return (*detector)(name, m, q, source);
-    };
+    s.detect_landmarks = [detector](const std::string& name, const fs::path& file, const Mesh& m, const geometry::MeshQuery& q,
+                                    const std::string& source) { return (*detector)(name, file, m, q, source); };
   }
   Progress progress("build", int(s.captures.size()), a.quiet);
   rig::BuildOptions opt;
@@ -663,6 +675,13 @@ int run_transfer(const TransferArgs& a) {
   nlohmann::ordered_json report;
   const std::string ext = extension_of(a.to);
   if (a.detect_landmarks != !a.model.empty()) throw Error("transfer: --detect-landmarks and --model go together");
+  if (!a.units.empty()) {
+    try {
+      metres_per_unit(a.units);
+    } catch (const Error& e) {
+      throw Error(std::string("transfer --units: ") + e.what());
+    }
+  }
   fs::path detected_file;
   if (a.landmarks.empty() && !a.detect_landmarks) {
     // Already in template topology: a rig, or a mesh from correspond / reconstruct.
@@ -832,6 +851,8 @@ int run_model_build(const ModelArgs& a) {
   }
   reconstruct::FaceModel m = reconstruct::model_from_faces(faces, names, a.max_modes, a.scale);
   // Rigs bring their expressions: the model fits a scan that smiles (landmarks detect).
+  for (std::size_t i = 0; i < rigs.size(); ++i)
+    if (rigs[i].neutral.V.rows() != m.mean.V.rows()) throw file_error(a.faces[i], "is not in the others' topology");
   reconstruct::set_expressions_from_rigs(m, rigs);
   reconstruct::write_model(a.out, m);
   print_written({a.out});

@@ -75,7 +75,7 @@ Subject parse_subject(std::string_view text, const fs::path& dir, const std::str
     if (c.landmarks && !c.landmark_vertices.is_null())
       throw Error(where + " gives both \"landmarks\" and \"landmark_vertices\"; keep one");
     if (!c.landmarks && c.landmark_vertices.is_null() && !landmarks_optional)
-      throw Error(where + " has neither \"landmarks\" nor \"landmark_vertices\" (or let facerig find them: --detect-landmarks)");
+      throw Error(where + " has neither \"landmarks\" nor \"landmark_vertices\" (build can find them: --detect-landmarks)");
     for (const char* key : {"gltf_mesh", "morph_target"})
       if (e.contains(key) && !e[key].is_string()) throw Error(where + ": \"" + key + "\" must be a string");
     if (e.contains("gltf_mesh")) c.gltf_mesh = e["gltf_mesh"].get<std::string>();
@@ -138,7 +138,7 @@ Capture load_capture(const Subject& s, const CaptureEntry& e, bool all_textures)
   } else {
     if (!s.detect_landmarks)
       throw Error((s.dir / "subject.json").string() + ": " + where + " has no landmarks and nothing was asked to find them");
-    c.landmarks = s.detect_landmarks(e.name, c.mesh, *c.surface, e.mesh.string() + " (" + where + ")");
+    c.landmarks = s.detect_landmarks(e.name, e.mesh, c.mesh, *c.surface, e.mesh.string() + " (" + where + ")");
   }
   landmarks::check_on_surface(c.landmarks, *c.surface,
                               (e.landmarks ? e.landmarks->string() : e.mesh.string()) + " (" + where + ")");

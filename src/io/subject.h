@@ -28,10 +28,11 @@ struct CaptureEntry {
 };
 
 /// Finds the 48 landmarks on a capture that has no landmark file (automatic detection):
-/// the capture's name ("neutral", ...), its mesh and surface; `source` names the mesh in errors.
-/// Called from parallel tasks (one per capture): must be thread-safe.
-using LandmarkDetector = std::function<landmarks::Landmarks(const std::string& capture, const Mesh& mesh,
-                                                            const geometry::MeshQuery& surface, const std::string& source)>;
+/// the capture's name ("neutral", ...), its mesh file, the mesh and its surface; `source`
+/// names the capture in errors. Called from parallel tasks (one per capture): must be thread-safe.
+using LandmarkDetector = std::function<landmarks::Landmarks(const std::string& capture, const std::filesystem::path& mesh_file,
+                                                            const Mesh& mesh, const geometry::MeshQuery& surface,
+                                                            const std::string& source)>;
 
 struct Subject {
   std::filesystem::path dir;

@@ -61,6 +61,7 @@ struct ScanView {
   Eigen::MatrixXd normal;            // #F by 3
   std::vector<std::uint8_t> edge;    // per face: bit i set when the edge opposite corner i is a border
   std::vector<bool> border_vertex;   // per vertex
+  std::vector<bool> in_face;          // per vertex: used by a face (the rest is not the scan)
   std::vector<Eigen::Index> used;    // every third vertex in a face (rows of `nearest`)
   std::unique_ptr<geometry::NearestPoints> nearest;
   std::vector<Eigen::Index> sample;  // every 15th vertex off the border, for scan-to-model matches
@@ -74,7 +75,7 @@ struct ScanView {
     Borders borders = find_borders(F, V.rows());
     edge = std::move(borders.edge);
     border_vertex = std::move(borders.vertex);
-    std::vector<bool> in_face(std::size_t(V.rows()), false);
+    in_face.assign(std::size_t(V.rows()), false);
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
       const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
       const Eigen::Vector3d n = (b - a).cross(c - a);
@@ -213,6 +214,7 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
   const int K = int(sm.B.cols());
   const int P = 7 + K;
   const double w = 1 / (sigma * sigma), w_point = 0.05 * w;
+  st.rms = st.score = 1e300;  // until a round has matched
   for (int it = 0; it < iterations; ++it) {
     const Eigen::MatrixXd X = sm.at(st.c);
     const Eigen::MatrixXd Y = st.T.apply(X);
@@ -220,9 +222,7 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
     // expression, and narrows to 2.5 medians as the fit settles.
     const double factor = 2.5 + 3.5 * std::max(0.0, 1.0 - double(it) / std::max(1.0, 0.6 * iterations));
     const Matches m = match_surface(scan, Y, bound, unit, factor);
-    if (m.row.size() < 50) return;
-    st.rms = m.rms;
-    st.score = m.score;
+    if (m.row.size() < 50) break;
     // Rows: each matched model vertex against its scan point, then scan points against the
     // nearest model vertex (what pulls an open jaw or raised brows towards parts of the scan
     // that no model vertex is near), point-to-plane with the scan's normal.
@@ -320,11 +320,12 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
       bool more = false;
       for (int j = sm.first_expression; j < K; ++j) {
         const double next = st.c[j] + dx[7 + j];
-        if (!held[std::size_t(j)] && (next < 0 || next > 1.5)) held[std::size_t(j)] = more = true;
+        const bool at_bound = (st.c[j] <= 0 && next < 0) || (st.c[j] >= 1.5 && next > 1.5);
+        if (!held[std::size_t(j)] && at_bound) held[std::size_t(j)] = more = true;
       }
       if (!more) break;
     }
-    if (!dx.allFinite()) return;
+    if (!dx.allFinite()) break;
     // A step that moves the pose by much is a linearisation far from valid: shortened.
     const double reach = std::max({dx.head<3>().norm() / 0.1, dx.segment<3>(3).norm() / (0.05 * face_size), std::abs(dx[6]) / 0.05, 1.0});
     dx /= reach;
@@ -336,6 +337,9 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
     for (int j = sm.first_expression; j < K; ++j) st.c[j] = std::clamp(st.c[j], 0.0, 1.5);
     if (dx.head<7>().norm() < 1e-6 && (K == 0 || dx.tail(K).norm() < 1e-4)) break;
   }
+  // The fit's score: the state it ends in, at the final trim, comparable between fits.
+  const Matches m = match_surface(scan, st.T.apply(sm.at(st.c)), bound, unit, 2.5);
+  if (m.row.size() >= 50) st.rms = m.rms, st.score = m.score;
 }
 
 }  // namespace
@@ -361,9 +365,13 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   const Eigen::Vector3d nose_model = layout[30]->on(mean.V, mean.F).transpose();
   const double h_model = (layout[27]->on(mean.V, mean.F) - layout[8]->on(mean.V, mean.F)).norm();
 
-  // The scan's principal axes: the face is tallest along the first and flattest along the third.
-  const Eigen::RowVector3d centre = scan.V.colwise().mean();
-  const Eigen::MatrixXd C = scan.V.rowwise() - centre;
+  // The scan's principal axes: the face is tallest along the first and flattest along the third
+  // (of the vertices in a face: a scan may hold unused ones).
+  Eigen::MatrixXd P_used(std::count(view.in_face.begin(), view.in_face.end(), true), 3);
+  for (Eigen::Index v = 0, i = 0; v < scan.V.rows(); ++v)
+    if (view.in_face[std::size_t(v)]) P_used.row(i++) = scan.V.row(v);
+  const Eigen::RowVector3d centre = P_used.colwise().mean();
+  const Eigen::MatrixXd C = P_used.rowwise() - centre;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C.transpose() * C / double(C.rows()));
   const Eigen::Vector3d e_tall = eig.eigenvectors().col(2), e_wide = eig.eigenvectors().col(1), e_flat = eig.eigenvectors().col(0);
   if (o.estimate_scale) {
@@ -371,6 +379,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
     // the coarse search refines (a scan may hold a whole head and shoulders).
     const Eigen::MatrixXd Cm = mean.V.rowwise() - mean.V.colwise().mean();
     unit = std::sqrt(eig.eigenvalues().sum() / ((Cm.transpose() * Cm).trace() / double(Cm.rows())));
+    if (!(unit > 0) || !std::isfinite(unit)) throw Error(source + ": the scan has no extent: its size cannot be estimated");
   }
 
   SampledModel sm;
@@ -390,14 +399,15 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   // Coarse starts: "out of the face" is either way along the flattest axis, "up" either way
   // along the tallest (or the widest, for scans wider than tall). Each start puts the model's
   // nose tip on the scan point farthest out near the middle (or above or below it), then a
-  // few rounds of similarity ICP on the mean face against the scan's vertices.
+  // few rounds of rigid ICP (at the size the units give, or each size tried) on the mean face
+  // against the scan's vertices.
   auto farthest_out = [&](const Eigen::Vector3d& n) {
     double best = -1e300;
     Eigen::Vector3d tip = centre.transpose();
-    for (Eigen::Index i = 0; i < scan.V.rows(); ++i) {
-      const Eigen::Vector3d p = scan.V.row(i).transpose() - centre.transpose();
+    for (Eigen::Index i = 0; i < P_used.rows(); ++i) {
+      const Eigen::Vector3d p = P_used.row(i).transpose() - centre.transpose();
       const double along = p.dot(n);
-      if ((p - along * n).norm() < 0.5 * h_model * unit && along > best) best = along, tip = scan.V.row(i).transpose();
+      if ((p - along * n).norm() < 0.5 * h_model * unit && along > best) best = along, tip = P_used.row(i).transpose();
     }
     return tip;
   };
@@ -415,7 +425,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
         T.R = S * mf.axes.transpose();
         const Eigen::Vector3d& tip = tips[sn > 0 ? 0 : 1];
         // The farthest-out point may be the chin or hair: also start 0.15 h and 0.3 h above
-        // and below it. Without units, at three sizes as well.
+        // and below it. Without units, at seven sizes as well.
         for (double size : o.estimate_scale ? std::vector<double>{1.25, 1.0, 0.8, 0.64, 0.5, 0.4, 0.32} : std::vector<double>{1.0}) {
           T.scale = size * unit;
           for (double shift : {0.0, 0.15, -0.15, 0.3, -0.3}) {
@@ -458,11 +468,10 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   }
 
   // The best distinct starts, each also moved a little up and down the face (the mean face
-  // may sit too high or low on a face of other proportions), get a short joint fit; the one
-  // that fits best is fitted to the end.
+  // may sit too high or low on a face of other proportions), get a short joint fit.
   std::vector<FitState> candidates;
   for (std::size_t i : order) {
-    if (starts[i].score > 1e299 || candidates.size() >= std::size_t(5 * o.candidates)) break;
+    if (starts[i].score > 1e299 || candidates.size() >= std::size_t(5 * std::max(1, o.candidates))) break;
     bool distinct = true;
     for (const auto& c : candidates)
       distinct = distinct && ((c.T.t - starts[i].T.t).norm() > 0.05 * h_model * unit || (c.T.R.transpose() * starts[i].T.R).trace() < 2.9);

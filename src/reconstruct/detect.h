@@ -1,6 +1,7 @@
 // Automatic landmarks: the 48 points found on a raw scan by fitting a face model in template
-// topology to it (a coarse pose from the scan's geometry, then similarity + shape
-// coefficients by trimmed ICP), read off the fitted model and snapped to the scan.
+// topology to it (a coarse pose from the scan's geometry, then pose, shape coefficients and
+// expression weights by Gauss-Newton from several candidates), read off the fitted model and
+// snapped to the scan. docs/landmarks-detect.md says how, and how well.
 #pragma once
 #include <array>
 #include <string>
@@ -35,15 +36,15 @@ struct DetectResult {
   Eigen::Matrix3d face_axes = Eigen::Matrix3d::Identity();  // columns: the subject's left, up, out (scan frame)
   double face_size = 0;                    // h (nose bridge to chin) of the fitted face, scan units
   double fit_rms = 0;                      // trimmed RMS distance model -> scan (scan units)
-  int start = -1;                          // which coarse orientation won
+  int start = -1;                          // which candidate won
   double ms = 0;
   // When each step ended (ms from the start): the scan's edges and normals, the coarse
-  // search, the candidates' short fits, the final fit (the points take the rest).
+  // search, the candidates' short fits, the final fits (the points take the rest).
   std::array<double, 4> ms_phase{};
 };
 
-/// `scan` passed validate_mesh (its `units`, "" taken as mm, say how big the face should be);
-/// `surface` is its query.
+/// `scan` passed validate_mesh (its `units`, "" taken as mm, say how big the face should be,
+/// unless options.estimate_scale); `surface` is its query. Runs its searches in parallel (TBB).
 /// Throws facerig::Error naming `source` when no orientation fits.
 DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surface, const FaceModel& model,
                               const DetectOptions& options, const std::string& source);

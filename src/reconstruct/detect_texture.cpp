@@ -15,9 +15,8 @@ Eigen::Vector3d colour_at(const Image& im, const Eigen::Vector2d& uv) {
   const int x0 = int(x), y0 = int(y), x1 = std::min(x0 + 1, im.width - 1), y1 = std::min(y0 + 1, im.height - 1);
   const double fx = x - x0, fy = y - y0;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  const int ch = std::min(3, im.channels);
   for (int k = 0; k < 3; ++k) {
-    const int kk = std::min(k, ch - 1);
+    const int kk = im.channels >= 3 ? k : 0;  // grey (and grey + alpha): channel 0 for all three
     auto at = [&](int xx, int yy) { return double(im.at(xx, yy)[kk]); };
     c[k] = ((1 - fx) * (1 - fy) * at(x0, y0) + fx * (1 - fy) * at(x1, y0) + (1 - fx) * fy * at(x0, y1) + fx * fy * at(x1, y1)) / 255.0;
   }
@@ -71,11 +70,11 @@ std::optional<std::size_t> best_along(const Profile& pr, double reach, Score sco
   std::sort(finite.begin(), finite.end());
   const double med = finite[finite.size() / 2], spread = finite.back() - finite.front();
   if (spread < 0.02) return std::nullopt;  // a flat profile: no edge in the texture here
-  const double sigma = reach / 2;
+  const double sigma = reach;  // the prior: -(s / sigma)^2 / 2 against edge strengths in 0..1
   std::size_t best = 0;
   double best_v = -1e300;
   for (std::size_t i = 1; i + 1 < n; ++i) {
-    const double v = (sc[i] - med) / spread - 0.5 * std::pow(pr.s[i] / sigma, 2) * 0.25;
+    const double v = (sc[i] - med) / spread - 0.5 * std::pow(pr.s[i] / sigma, 2);
     if (v > best_v) best_v = v, best = i;
   }
   if ((sc[best] - med) / spread < 0.35) return std::nullopt;

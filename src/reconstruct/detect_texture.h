@@ -19,7 +19,7 @@ struct TextureRefinement {
 /// change of redness along the face's up axis within `reach` of the geometric point (lip below
 /// skin for the upper lip, above it for the lower); for the four eyelid points (eye_upper_*,
 /// eye_lower_*), the darkest line (lashes, the lid's crease) along the up axis. A Gaussian
-/// prior of `reach` / 2 keeps each near the geometry, and a point moves only where the edge
+/// prior (sigma = `reach`) keeps each near the geometry, and a point moves only where the edge
 /// stands out of the profile's noise. `axes` columns: the subject's left, up, out of the face,
 /// in the scan's frame (DetectResult::face_axes); `scan` has texture coordinates and a texture
 /// (else nothing moves). `reach` in scan units.

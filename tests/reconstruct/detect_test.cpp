@@ -222,8 +222,12 @@ TEST(DetectLandmarks, TransferFindsTheTargetScansLandmarks) {
 TEST(DetectLandmarks, RenderDrawsThePointsOnTheFace) {
   const fs::path dir = test::scratch("detect-render");
   const fs::path scan = test::sample_subject(4) / "neutral.ply", lm = test::sample_subject(4) / "neutral.landmarks.json";
-  auto r = test::run_cli("render '" + scan.string() + "' --landmarks '" + lm.string() + "' --compare '" + lm.string() + "' -o '" +
-                         (dir / "p.png").string() + "' --quiet");
+  // The compared set 4 mm to the subject's left of the first: both show.
+  landmarks::Landmarks other = landmarks::read_landmarks(lm);
+  other.P.col(0).array() += 4.0;
+  landmarks::write_landmarks(dir / "other.json", other);
+  auto r = test::run_cli("render '" + scan.string() + "' --landmarks '" + lm.string() + "' --compare '" + (dir / "other.json").string() +
+                         "' -o '" + (dir / "p.png").string() + "' --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Image im = read_image(dir / "p.png");
   int red = 0, blue = 0;
@@ -233,9 +237,9 @@ TEST(DetectLandmarks, RenderDrawsThePointsOnTheFace) {
       red += p[0] > 200 && p[1] < 60 && p[2] < 60;
       blue += p[2] > 200 && p[0] < 60 && p[1] < 90;
     }
-  // 48 dots of 5 by 5 pixels or more; the red ones on top of the blue ones where they coincide.
+  // 48 dots of 5 by 5 pixels or more in each colour (a few overlap where points are close).
   EXPECT_GT(red, 48 * 20);
-  EXPECT_LT(blue, red);
+  EXPECT_GT(blue, 48 * 10);
   r = test::run_cli("render '" + scan.string() + "' --compare '" + lm.string() + "' -o '" + (dir / "q.png").string() + "'");
   EXPECT_NE(r.exit_code, 0);
 }
@@ -287,4 +291,25 @@ TEST(DetectLandmarks, TextureMovesLipAndLidPointsToTheEdgesTheyStandFor) {
   EXPECT_EQ(t.moved[std::size_t(landmarks::index_of("eye_lower_r"))], 0.0);
   EXPECT_EQ(t.moved[std::size_t(landmarks::index_of("nose_tip"))], 0.0);
   EXPECT_EQ(t.refined, 3);
+}
+
+TEST(DetectLandmarks, UnknownUnitsAreSearchedFor) {
+  // Person 4 at a tenth of its size, labelled mm: only a size search finds the face.
+  Scan s = person4();
+  s.mesh.V *= 0.1;
+  s.truth.P *= 0.1;
+  const geometry::MeshQuery q(s.mesh.V, s.mesh.F);
+  reconstruct::DetectOptions o;
+  o.estimate_scale = true;
+  const auto r = reconstruct::detect_landmarks(s.mesh, q, people_model(), o, "person4 small");
+  const auto [mean, worst] = errors(r.landmarks, s.truth);
+  std::printf("at a tenth of the size, units unknown: %.3f mean (%.2f mm at full size), scale %.4f\n", mean, 10 * mean, r.pose.scale);
+  EXPECT_NEAR(r.pose.scale, 0.1, 0.01);
+  EXPECT_LT(mean, 0.25);  // 2.5 mm at full size
+  // A scan with no extent has no size to find.
+  Mesh flat = s.mesh;
+  flat.V.setZero();
+  const geometry::MeshQuery qf(flat.V, flat.F);
+  EXPECT_NE(test::error_of([&] { reconstruct::detect_landmarks(flat, qf, people_model(), o, "flat.ply"); }).find("flat.ply"),
+            std::string::npos);
 }

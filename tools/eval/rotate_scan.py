@@ -29,7 +29,9 @@ def read_ply(path):
             n_vertex = int(w[2])
         elif w[:2] == ['element', 'face']:
             n_face = int(w[2])
-        elif w[:1] == ['property'] and w[1] == 'float' and n_face == 0:
+        elif w[:1] == ['property'] and n_face == 0:
+            if w[1] != 'float':
+                sys.exit(f'{path}: vertex property {" ".join(w[1:])}: only float ones (sim-dev\'s format) are handled')
             props.append(w[2])
     if 'binary_little_endian' not in ' '.join(header):
         sys.exit(f'{path}: only binary little-endian PLY (sim-dev\'s format) is handled')
