@@ -202,6 +202,7 @@ struct FitState {
   align::RigidTransform T;
   Eigen::VectorXd c;
   double rms = 1e300, score = 1e300;
+  double unit = 1;  // scan units per model unit this state assumes (the units', or the size tried)
 };
 
 // Gauss-Newton on pose (rotation, translation, log scale) and coefficients together:
@@ -391,7 +392,6 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   sm.B.resize(3 * Eigen::Index(sm.ids.size()), K);
   for (int j = 0; j < K; ++j)
     for (std::size_t i = 0; i < sm.ids.size(); ++i) sm.B.block<3, 1>(3 * Eigen::Index(i), j) = modes[std::size_t(j)]->row(sm.ids[i]).transpose();
-  double bound = 0.25 * h_model * unit;
   std::vector<int> coarse_ids;  // the coarse starts need far fewer points
   for (std::size_t i = 0; i < sm.ids.size(); i += 4) coarse_ids.push_back(sm.ids[i]);
   const Eigen::MatrixXd coarse_V = rows_of(mean.V, coarse_ids);
@@ -462,10 +462,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return starts[a].score < starts[b].score; });
   if (starts[order[0]].score > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");
-  if (o.estimate_scale) {  // from here on the scan's units are those the best start found
-    unit = starts[order[0]].T.scale;
-    bound = 0.25 * h_model * unit;
-  }
+  for (auto& st : starts) st.unit = st.T.scale;  // each start's size (the units', unless searched for)
 
   // The best distinct starts, each also moved a little up and down the face (the mean face
   // may sit too high or low on a face of other proportions), get a short joint fit.
@@ -474,12 +471,13 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
     if (starts[i].score > 1e299 || candidates.size() >= std::size_t(5 * std::max(1, o.candidates))) break;
     bool distinct = true;
     for (const auto& c : candidates)
-      distinct = distinct && ((c.T.t - starts[i].T.t).norm() > 0.05 * h_model * unit || (c.T.R.transpose() * starts[i].T.R).trace() < 2.9);
+      distinct = distinct && ((c.T.t - starts[i].T.t).norm() > 0.05 * h_model * c.unit || (c.T.R.transpose() * starts[i].T.R).trace() < 2.9 ||
+                              std::abs(std::log(c.unit / starts[i].unit)) > 0.1);
     if (!distinct) continue;
     const Eigen::Vector3d up = starts[i].T.R * mf.axes.col(1);
     for (double shift : {0.0, 0.06, -0.06, 0.12, -0.12}) {
       FitState c = starts[i];
-      c.T.t += shift * h_model * unit * up;
+      c.T.t += shift * h_model * c.unit * up;
       candidates.push_back(c);
     }
   }
@@ -492,23 +490,29 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   for (int v : coarse_sm.ids) coarse_sm.border.push_back(template_border[std::size_t(v)]);
   coarse_sm.B.resize(3 * Eigen::Index(coarse_sm.ids.size()), K);
   for (std::size_t i = 0; i < coarse_sm.ids.size(); ++i) coarse_sm.B.middleRows(3 * Eigen::Index(i), 3) = sm.B.middleRows(3 * Eigen::Index(4 * i), 3);
-  const double sigma = o.sigma_mm * unit;
   const double scale_sigma = o.estimate_scale ? 0.3 : 0.1;  // a size searched for on a grid is known more loosely
+  // Each candidate's fit works in the size it assumes; scores compare in model units.
+  auto fit = [&](FitState& st, const SampledModel& model_points, int iterations, std::size_t stride) {
+    fit_joint(st, view, model_points, iterations, o.sigma_mm * st.unit, 0.25 * h_model * st.unit, st.unit, h_model * st.unit, stride,
+              scale_sigma);
+  };
+  auto model_score = [](const FitState& st) { return st.score / st.unit; };
   tbb::parallel_for(std::size_t(0), candidates.size(), [&](std::size_t i) {
-    fit_joint(candidates[i], view, coarse_sm, o.candidate_iterations, sigma, bound, unit, h_model * unit, 4, scale_sigma);
+    fit(candidates[i], coarse_sm, o.candidate_iterations, 4);
   });
   // The best few are fitted to the end (in parallel), and the closest fit wins.
   std::vector<std::size_t> rank(candidates.size());
   for (std::size_t i = 0; i < rank.size(); ++i) rank[i] = i;
-  std::sort(rank.begin(), rank.end(), [&](std::size_t a, std::size_t b) { return candidates[a].score < candidates[b].score; });
+  std::sort(rank.begin(), rank.end(), [&](std::size_t a, std::size_t b) { return model_score(candidates[a]) < model_score(candidates[b]); });
   rank.resize(std::min<std::size_t>(rank.size(), std::size_t(std::max(1, o.finalists))));
   r.ms_phase[2] = since();
   std::vector<FitState> finals(rank.size());
   tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) {
     finals[i] = candidates[rank[i]];
-    fit_joint(finals[i], view, sm, o.iterations, sigma, bound, unit, h_model * unit, 2, scale_sigma);
+    fit(finals[i], sm, o.iterations, 2);
   });
-  const auto best = std::min_element(finals.begin(), finals.end(), [](const FitState& a, const FitState& b) { return a.score < b.score; });
+  const auto best = std::min_element(finals.begin(), finals.end(),
+                                     [&](const FitState& a, const FitState& b) { return model_score(a) < model_score(b); });
   r.start = int(rank[std::size_t(best - finals.begin())]);
   FitState st = *best;
   const align::RigidTransform T = st.T;
