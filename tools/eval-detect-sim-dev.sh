@@ -30,6 +30,27 @@ PY
   done
 done
 
+# Per point over the 21 scans: mean and 95th percentile (mm).
+echo
+echo "| point | mean mm | p95 mm | worst (scan) |"
+echo "|---|---|---|---|"
+"$PY" - "$out" "$shared/data/sim-dev" <<'PY'
+import json, sys
+import numpy as np
+out, sim = sys.argv[1:3]
+errs, where = {}, {}
+for s in ['ict-s001', 'ict-s002', 'sfm-s001']:
+    for e in ['neutral', 'joy', 'sadness', 'fear', 'anger', 'surprise', 'disgust']:
+        det = json.load(open(f'{out}/{s}-{e}.json'))['landmarks']
+        gt = json.load(open(f'{sim}/{s}/gt/{e}.landmarks.gt.json'))['landmarks_material_snapped']
+        for n in gt:
+            errs.setdefault(n, []).append(float(np.linalg.norm(np.subtract(det[n], gt[n]))))
+            where.setdefault(n, []).append(f'{s} {e}')
+for n, d in errs.items():
+    d = np.array(d)
+    print(f"| {n} | {d.mean():.2f} | {np.percentile(d, 95):.2f} | {d.max():.1f} ({where[n][int(d.argmax())]}) |")
+PY
+
 # Robustness: each neutral turned up to 30 degrees (tools/eval/rotate_scan.py: yaw about the
 # camera's up axis, pitch about its x axis, roll about its view axis), and with a hole of 15 mm
 # radius punched at a landmark (a true point left off the scan snaps to the scan, as in sim-dev).

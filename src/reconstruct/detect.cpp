@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <string_view>
 #include <unordered_map>
 
 #include <tbb/parallel_for.h>
@@ -538,18 +539,31 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   const Eigen::Vector3d out_dir = T.R * mf.axes.col(2);
   r.face_axes = T.R * mf.axes;
   r.face_size = h;
-  auto snap = [&](const Eigen::Vector3d& p) {
+  // A point that edges a hole (an eyelid over the eye socket, a lip over the mouth) snaps to
+  // its own side of it: `side` (unit; zero for others) says which way that is, and the point
+  // is probed from there too.
+  auto snap = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& side = Eigen::Vector3d::Zero()) {
     Eigen::Vector3d snapped = p;
     double best_d = 1e300;
-    for (double delta : {0.0, 0.05, 0.1, 0.2}) {
-      const auto sp = surface.closest_point(p + delta * h * out_dir);
-      if (!sp) continue;
-      const double d = (sp->point - p).norm();
-      if ((sp->point - p).dot(out_dir) > -0.02 * h && d < best_d) best_d = d, snapped = sp->point;
-    }
+    for (double delta : {0.0, 0.05, 0.1, 0.2})
+      for (double along : {0.0, 0.02, 0.04, 0.06}) {
+        if (along > 0 && side.isZero()) break;
+        const auto sp = surface.closest_point(p + delta * h * out_dir + along * h * side);
+        if (!sp) continue;
+        const double d = (sp->point - p).norm();
+        if ((sp->point - p).dot(out_dir) > -0.02 * h && (sp->point - p).dot(side) > -0.01 * h && d < best_d)
+          best_d = d, snapped = sp->point;
+      }
     if (best_d > 1e299)
       if (const auto sp = surface.closest_point(p)) snapped = sp->point;
     return snapped;
+  };
+  const Eigen::Vector3d up_dir = T.R * mf.axes.col(1);
+  auto side_of = [&](int k) -> Eigen::Vector3d {
+    const std::string_view n = landmarks::names()[std::size_t(k)];
+    if (n.starts_with("eye_upper") || n.starts_with("lip_upper_inner")) return up_dir;
+    if (n.starts_with("eye_lower") || n.starts_with("lip_lower_inner")) return -up_dir;
+    return Eigen::Vector3d::Zero();
   };
   // The iBUG-68 points of the fitted model, snapped the same way (NaN where the model has none).
   r.ibug68 = Eigen::MatrixXd::Constant(68, 3, std::numeric_limits<double>::quiet_NaN());
@@ -576,7 +590,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
       }
     }
     const Eigen::Vector3d p = r.fitted.V.row(k).transpose() + (n_off ? Eigen::Vector3d(offset / n_off) : Eigen::Vector3d::Zero());
-    const Eigen::Vector3d snapped = snap(p);
+    const Eigen::Vector3d snapped = snap(p, side_of(k));
     r.landmarks.P.row(k) = snapped.transpose();
     const double rms = n ? std::sqrt(ss / n) : 0.05 * h;
     r.local_rms[std::size_t(k)] = rms;
