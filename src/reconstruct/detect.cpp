@@ -120,14 +120,20 @@ struct Matches {
   double score = 1e300;        // rms charged for what was dropped (few matches fit anything)
 };
 
-// Keeps the matches no farther than max(factor median, 1 mm) (scan units; `unit` = 1 mm).
-void trim(Matches& m, const std::vector<double>& d, const Eigen::MatrixXd& Q, const Eigen::MatrixXd* N, double unit,
-          double factor = 2.5) {
+// The trim's distance over the found distances (d >= 0; -1: none): max(factor median, 1 mm)
+// (scan units; `unit` = 1 mm), and how many were found.
+std::pair<double, std::size_t> trim_cut(const std::vector<double>& d, double factor, double unit) {
   std::vector<double> found;
   for (double x : d)
     if (x >= 0) found.push_back(x);
-  if (found.size() < 50) return;
-  const double cut = std::max(factor * median(found), 1.0 * unit);
+  return {std::max(factor * median(found), 1.0 * unit), found.size()};
+}
+
+// Keeps the matches no farther than the trim's cut.
+void trim(Matches& m, const std::vector<double>& d, const Eigen::MatrixXd& Q, const Eigen::MatrixXd* N, double unit,
+          double factor = 2.5) {
+  const auto [cut, found] = trim_cut(d, factor, unit);
+  if (found < 50) return;
   std::vector<Eigen::Index> keep;
   double ss = 0;
   for (std::size_t k = 0; k < d.size(); ++k)
@@ -190,6 +196,24 @@ struct SampledModel {
   Eigen::MatrixXd B;     // 3 #ids by K
   int first_expression = 0;  // columns from here on are expressions
   std::vector<bool> border;  // per row: on the template's outline or mouth
+  /// Every `step`-th of these vertices.
+  SampledModel every(std::size_t step) const {
+    SampledModel out;
+    out.first_expression = first_expression;
+    std::vector<Eigen::Index> rows;
+    for (std::size_t i = 0; i < ids.size(); i += step) {
+      rows.push_back(Eigen::Index(i));
+      out.ids.push_back(ids[i]);
+      out.border.push_back(border[i]);
+    }
+    out.mean.resize(Eigen::Index(rows.size()), 3);
+    out.B.resize(3 * Eigen::Index(rows.size()), B.cols());
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      out.mean.row(Eigen::Index(k)) = mean.row(rows[k]);
+      out.B.middleRows(3 * Eigen::Index(k), 3) = B.middleRows(3 * rows[k], 3);
+    }
+    return out;
+  }
   Eigen::MatrixXd at(const Eigen::VectorXd& c) const {
     Eigen::MatrixXd X = mean;
     if (B.cols() == 0) return X;
@@ -198,6 +222,15 @@ struct SampledModel {
     return X;
   }
 };
+
+// Indices of `items`, best (lowest key) first.
+template <class T, class Key>
+std::vector<std::size_t> ranked(const std::vector<T>& items, Key key) {
+  std::vector<std::size_t> order(items.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(items[a]) < key(items[b]); });
+  return order;
+}
 
 struct FitState {
   align::RigidTransform T;
@@ -210,9 +243,17 @@ struct FitState {
 // point-to-plane residuals to the trimmed closest scan points, which let the face slide along
 // the scan to where its features fit (point-to-point ICP slides there only slowly), a weak
 // point-to-point term on the pose that keeps flat regions from drifting, and the prior N(0, 1)
-// on the coefficients against scan noise `sigma` (scan units).
-void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int iterations, double sigma, double bound,
-               double unit, double face_size, std::size_t scan_stride, double scale_sigma) {
+// on the coefficients against scan noise `sigma_mm`. Every length is in the size st.unit
+// assumes: the face is h_model * st.unit tall, matches reach a quarter of that.
+struct FitSettings {
+  double sigma_mm = 2;     // scan noise against the prior
+  double h_model = 100;    // the model's face size (nose bridge to chin, model units)
+  double scale_sigma = 0.1;  // the scale's prior (log), around st.unit
+};
+void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int iterations, std::size_t scan_stride,
+               const FitSettings& fs) {
+  const double unit = st.unit, sigma = fs.sigma_mm * unit, face_size = fs.h_model * unit, bound = 0.25 * face_size;
+  const double scale_sigma = fs.scale_sigma;
   const int K = int(sm.B.cols());
   const int P = 7 + K;
   const double w = 1 / (sigma * sigma), w_point = 0.05 * w;
@@ -246,10 +287,7 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
         d[j] = std::sqrt(d2);
         to[j] = int(k);
       });
-      std::vector<double> found;
-      for (double x : d)
-        if (x >= 0) found.push_back(x);
-      const double cut = std::max(factor * median(found), 1.0 * unit);
+      const double cut = trim_cut(d, factor, unit).first;
       for (std::size_t j = 0; j < d.size(); ++j)
         if (d[j] >= 0 && d[j] <= cut) {
           rows.push_back(to[j]);
@@ -393,9 +431,8 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   sm.B.resize(3 * Eigen::Index(sm.ids.size()), K);
   for (int j = 0; j < K; ++j)
     for (std::size_t i = 0; i < sm.ids.size(); ++i) sm.B.block<3, 1>(3 * Eigen::Index(i), j) = modes[std::size_t(j)]->row(sm.ids[i]).transpose();
-  std::vector<int> coarse_ids;  // the coarse starts need far fewer points
-  for (std::size_t i = 0; i < sm.ids.size(); i += 4) coarse_ids.push_back(sm.ids[i]);
-  const Eigen::MatrixXd coarse_V = rows_of(mean.V, coarse_ids);
+  const SampledModel coarse_sm = sm.every(4);  // the coarse search and the short fits need far fewer points
+  const Eigen::MatrixXd& coarse_V = coarse_sm.mean;
 
   // Coarse starts: "out of the face" is either way along the flattest axis, "up" either way
   // along the tallest (or the widest, for scans wider than tall). Each start puts the model's
@@ -451,17 +488,14 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   };
   // A few rounds for every start, then more for the best dozen (independent: in parallel).
   tbb::parallel_for(std::size_t(0), starts.size(), [&](std::size_t i) { rigid_icp(starts[i], 4); });
+  auto score_of = [](const FitState& st) { return st.score; };
   {
-    std::vector<std::size_t> rank(starts.size());
-    for (std::size_t i = 0; i < rank.size(); ++i) rank[i] = i;
-    std::sort(rank.begin(), rank.end(), [&](std::size_t a, std::size_t b) { return starts[a].score < starts[b].score; });
+    std::vector<std::size_t> rank = ranked(starts, score_of);
     rank.resize(std::min<std::size_t>(rank.size(), 12));
     tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) { rigid_icp(starts[rank[i]], 6); });
   }
   r.ms_phase[1] = since();
-  std::vector<std::size_t> order(starts.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return starts[a].score < starts[b].score; });
+  const std::vector<std::size_t> order = ranked(starts, score_of);
   if (starts[order[0]].score > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");
   for (auto& st : starts) st.unit = st.T.scale;  // each start's size (the units', unless searched for)
 
@@ -482,35 +516,21 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
       candidates.push_back(c);
     }
   }
-  SampledModel coarse_sm;  // the short fits on every 4th sampled vertex
-  for (std::size_t i = 0; i < sm.ids.size(); i += 4) {
-    coarse_sm.ids.push_back(sm.ids[i]);
-  }
-  coarse_sm.mean = rows_of(mean.V, coarse_sm.ids);
-  coarse_sm.first_expression = K_id;
-  for (int v : coarse_sm.ids) coarse_sm.border.push_back(template_border[std::size_t(v)]);
-  coarse_sm.B.resize(3 * Eigen::Index(coarse_sm.ids.size()), K);
-  for (std::size_t i = 0; i < coarse_sm.ids.size(); ++i) coarse_sm.B.middleRows(3 * Eigen::Index(i), 3) = sm.B.middleRows(3 * Eigen::Index(4 * i), 3);
   const double scale_sigma = o.estimate_scale ? 0.3 : 0.1;  // a size searched for on a grid is known more loosely
   // Each candidate's fit works in the size it assumes; scores compare in model units.
-  auto fit = [&](FitState& st, const SampledModel& model_points, int iterations, std::size_t stride) {
-    fit_joint(st, view, model_points, iterations, o.sigma_mm * st.unit, 0.25 * h_model * st.unit, st.unit, h_model * st.unit, stride,
-              scale_sigma);
-  };
+  const FitSettings settings{o.sigma_mm, h_model, scale_sigma};
   auto model_score = [](const FitState& st) { return st.score / st.unit; };
   tbb::parallel_for(std::size_t(0), candidates.size(), [&](std::size_t i) {
-    fit(candidates[i], coarse_sm, o.candidate_iterations, 4);
+    fit_joint(candidates[i], view, coarse_sm, o.candidate_iterations, 4, settings);
   });
   // The best few are fitted to the end (in parallel), and the closest fit wins.
-  std::vector<std::size_t> rank(candidates.size());
-  for (std::size_t i = 0; i < rank.size(); ++i) rank[i] = i;
-  std::sort(rank.begin(), rank.end(), [&](std::size_t a, std::size_t b) { return model_score(candidates[a]) < model_score(candidates[b]); });
+  std::vector<std::size_t> rank = ranked(candidates, model_score);
   rank.resize(std::min<std::size_t>(rank.size(), std::size_t(std::max(1, o.finalists))));
   r.ms_phase[2] = since();
   std::vector<FitState> finals(rank.size());
   tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) {
     finals[i] = candidates[rank[i]];
-    fit(finals[i], sm, o.iterations, 2);
+    fit_joint(finals[i], view, sm, o.iterations, 2, settings);
   });
   const auto best = std::min_element(finals.begin(), finals.end(),
                                      [&](const FitState& a, const FitState& b) { return model_score(a) < model_score(b); });
