@@ -915,23 +915,6 @@ int run_reconstruct(const ReconstructArgs& a) {
 
 namespace {
 
-// The face's own frame from its landmarks (rows: the subject's left, up, out of the face) and
-// their centroid, so a scan in any frame is drawn from the front of its face.
-std::pair<Eigen::Matrix3d, Eigen::RowVector3d> landmark_frame(const landmarks::Landmarks& l) {
-  using landmarks::index_of;
-  const Eigen::RowVector3d c = l.P.colwise().mean();
-  Eigen::Vector3d x = (l[index_of("eye_outer_l")] - l[index_of("eye_outer_r")]).transpose();
-  Eigen::Vector3d up = ((l[index_of("brow_inner_l")] + l[index_of("brow_inner_r")]) / 2 - l[index_of("chin")]).transpose();
-  x.normalize();
-  up = (up - up.dot(x) * x).normalized();
-  Eigen::Vector3d out = x.cross(up);
-  Eigen::Matrix3d R;
-  R.row(0) = x.transpose();
-  R.row(1) = up.transpose();
-  R.row(2) = out.transpose();
-  return {R, c};
-}
-
 // The mesh turned into the landmarks' frame and drawn from `view`, with each point as a dot
 // (red; the compared set blue, joined to the first by a line). Dots are not depth-tested:
 // from the side, points on the far side show through.
@@ -940,7 +923,8 @@ Image render_with_landmarks(render::Renderer& ren, const Mesh& mesh, const Eigen
   const landmarks::Landmarks lm = landmarks::read_landmarks(lm_path);
   std::optional<landmarks::Landmarks> other;
   if (!compare_path.empty()) other = landmarks::read_landmarks(compare_path);
-  const auto [R, c] = landmark_frame(lm);
+  const Eigen::Matrix3d R = landmarks::face_axes(lm);
+  const Eigen::RowVector3d c = lm.P.colwise().mean();
   auto turn = [&](const Eigen::MatrixXd& P) -> Eigen::MatrixXd { return (P.rowwise() - c) * R.transpose(); };
   const Eigen::MatrixXd Vt = turn(V);
   Mesh turned = mesh;

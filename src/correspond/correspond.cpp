@@ -22,14 +22,6 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// The face's forward direction from its landmarks (landmarks-48.md frame: z = x cross y).
-Eigen::Vector3d face_forward(const landmarks::Landmarks& l) {
-  using landmarks::index_of;
-  const Eigen::Vector3d x = (l[index_of("eye_outer_l")] - l[index_of("eye_outer_r")]).transpose();
-  const Eigen::Vector3d y = (l[index_of("nose_bridge")] - l[index_of("chin")]).transpose();
-  return x.cross(y).normalized();
-}
-
 // Where a vertex landed on the scan: the triangle and barycentric, or face -1.
 struct Anchor {
   int face = -1;
@@ -63,7 +55,7 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
   // Landmarks whose template triangles fold over cannot be subdivided into a sheet. One or
   // two thin triangles at a mouth corner can tip over with landmark noise (a warning); many
   // mean swapped or misplaced points (an error).
-  const Eigen::Vector3d forward = face_forward(lm);
+  const Eigen::Vector3d forward = landmarks::face_axes(lm).row(2).transpose();  // out of the face
   const double h = landmarks::face_size(lm);
   {
     std::string folded;

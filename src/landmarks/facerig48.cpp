@@ -1,5 +1,7 @@
 #include "landmarks/facerig48.h"
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <set>
 
@@ -34,6 +36,17 @@ int index_of(std::string_view name) {
 
 double face_size(const Landmarks& l) {
   return (l.P.row(index_of("nose_bridge")) - l.P.row(index_of("chin"))).norm();
+}
+
+Eigen::Matrix3d face_axes(const Landmarks& l) {
+  const Eigen::Vector3d x = (l[index_of("eye_outer_l")] - l[index_of("eye_outer_r")]).transpose().normalized();
+  Eigen::Vector3d y = (l[index_of("nose_bridge")] - l[index_of("chin")]).transpose();
+  y = (y - y.dot(x) * x).normalized();
+  Eigen::Matrix3d R;
+  R.row(0) = x.transpose();
+  R.row(1) = y.transpose();
+  R.row(2) = x.cross(y).transpose();
+  return R;
 }
 
 namespace {

@@ -33,6 +33,11 @@ struct Landmarks {
 /// Face size h = |nose_bridge - chin| (iBUG 28 to 9), the unit of every tolerance.
 double face_size(const Landmarks& landmarks);
 
+/// The face's frame from its landmarks (landmarks-48.md): rows x (eye_outer_r to eye_outer_l,
+/// the subject's left), y (chin to nose_bridge, made orthogonal to x), z = x cross y (out of
+/// the face); orthonormal.
+Eigen::Matrix3d face_axes(const Landmarks& landmarks);
+
 /// Parses a landmark file's text. A missing, repeated or unknown name, a point that is
 /// not 3 finite numbers, or another convention is refused naming the point.
 Landmarks parse_landmarks(std::string_view json_text, const std::string& source);
