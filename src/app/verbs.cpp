@@ -693,10 +693,11 @@ int run_transfer(const TransferArgs& a) {
   } else {
     Mesh scan = io::read_mesh(a.to);
     landmarks::Landmarks lm;
+    std::unique_ptr<geometry::MeshQuery> q;  // detection's BVH, reused by the correspondence
     if (a.detect_landmarks) {
       if (scan.units.empty()) scan.units = !a.units.empty() ? a.units : base.neutral.units;
-      const geometry::MeshQuery q(scan.V, scan.F);
-      const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, q, read_template_model(a.model), {}, a.to.string());
+      q = std::make_unique<geometry::MeshQuery>(scan.V, scan.F);
+      const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, *q, read_template_model(a.model), {}, a.to.string());
       const fs::path lm_out = a.out.parent_path() / (a.out.stem().string() + ".landmarks.json");
       write_detected(lm_out, r, a.model, a.to);
       detected_file = lm_out;
@@ -705,7 +706,8 @@ int run_transfer(const TransferArgs& a) {
     } else {
       lm = landmarks::read_landmarks(a.landmarks);
     }
-    correspond::CorrespondResult c = correspond::correspond(scan, lm, {}, a.to.string());
+    correspond::CorrespondResult c = q ? correspond::correspond(scan, *q, lm, {}, a.to.string())
+                                       : correspond::correspond(scan, lm, {}, a.to.string());
     target.neutral = std::move(c.mesh);
     target.neutral.units = scan.units;
     report["target"] = "corresponded from the scan";
