@@ -7,13 +7,8 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 out="${1:-$here/build/eval-detect/rigs}"
 models="$here/build/eval-detect"
-shared="$here/../shared"
-fr="$here/build/facerig"
-source "$here/tools/eval/python.sh"
+source "$here/tools/eval/detect_common.sh"
 mkdir -p "$out"
-[ -f "$models/ict.glb" ] || "$fr" model import --ict "$shared/data/ict" --expressions "$shared/data/ict/expressions" --max-modes 100 --quiet -o "$models/ict.glb" >/dev/null
-[ -f "$models/sfm.glb" ] || "$fr" model import --sfm "$shared/data/sfm/sfm_shape_3448.bin" \
-  --expressions "$shared/data/sfm/expression_blendshapes_3448.bin" --max-modes 100 --quiet -o "$models/sfm.glb" >/dev/null
 echo "| subject | shape | given: error vs truth mm (p95) | detected: error vs truth mm (p95) | detected - given mm (p95) | true shape mm |"
 echo "|---|---|---|---|---|---|"
 for s in ict-s001 ict-s002 sfm-s001; do

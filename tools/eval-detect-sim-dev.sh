@@ -3,30 +3,16 @@
 # (landmarks_material_snapped). ict-* subjects use ICT-FaceKit's model with its expressions, sfm-* the Surrey Face
 # Model with its six expressions. Usage: tools/eval-detect-sim-dev.sh [OUT] (default build/eval-detect)
 set -euo pipefail
-cd "$(dirname "$0")/.."
 here="$(cd "$(dirname "$0")/.." && pwd)"
 out="${1:-$here/build/eval-detect}"
-shared="$here/../shared"
-fr="$here/build/facerig"
-source "$here/tools/eval/python.sh"
-mkdir -p "$out"
-[ -f "$out/ict.glb" ] || "$fr" model import --ict "$shared/data/ict" --expressions "$shared/data/ict/expressions" --max-modes 100 --quiet -o "$out/ict.glb" >/dev/null
-[ -f "$out/sfm.glb" ] || "$fr" model import --sfm "$shared/data/sfm/sfm_shape_3448.bin" \
-  --expressions "$shared/data/sfm/expression_blendshapes_3448.bin" --max-modes 100 --quiet -o "$out/sfm.glb" >/dev/null
+models="$out"
+source "$here/tools/eval/detect_common.sh"
 echo "| subject | expression | mean mm | p95 mm | worst point | ms |"
 echo "|---|---|---|---|---|---|"
 for s in ict-s001 ict-s002 sfm-s001; do
   m="${s%%-*}"
   for e in neutral joy sadness fear anger surprise disgust; do
-    "$fr" landmarks detect "$shared/data/sim-dev/$s/$e.ply" --model "$out/$m.glb" --quiet \
-      -o "$out/$s-$e.json" --report "$out/$s-$e.report.json" >/dev/null
-    "$PY" - "$s" "$e" "$out/$s-$e.json" "$shared/data/sim-dev/$s/gt/$e.landmarks.gt.json" "$out/$s-$e.report.json" <<'PY'
-import json, subprocess, sys
-s, e, det, gt, rep = sys.argv[1:6]
-r = json.loads(subprocess.check_output([sys.executable, 'tools/eval/landmark_error.py', det, gt, '--json']))
-ms = json.load(open(rep))['ms']
-print(f"| {s} | {e} | {r['mean']:.2f} | {r['p95']:.2f} | {r['worst']} ({r['max']:.1f}) | {ms:.0f} |")
-PY
+    detect_row "$s" "$e" "$shared/data/sim-dev/$s/$e.ply" "$out/$m.glb" "$shared/data/sim-dev/$s/gt/$e.landmarks.gt.json" "$out/$s-$e"
   done
 done
 
@@ -49,6 +35,10 @@ for s in ['ict-s001', 'ict-s002', 'sfm-s001']:
 for n, d in errs.items():
     d = np.array(d)
     print(f"| {n} | {d.mean():.2f} | {np.percentile(d, 95):.2f} | {d.max():.1f} ({where[n][int(d.argmax())]}) |")
+every = np.concatenate([np.array(d) for d in errs.values()])
+means = [np.mean(d) for d in errs.values()]
+print(f"\nall 21 scans x 48 points: {every.mean():.2f} mm mean, {np.percentile(every, 95):.2f} p95; "
+      f"{sum(m < 1 for m in means)} of 48 points average under 1 mm, {sum(m < 2 for m in means)} under 2 mm")
 PY
 
 # Robustness: each neutral turned up to 30 degrees (tools/eval/rotate_scan.py: yaw about the
@@ -63,17 +53,9 @@ for s in ict-s001 ict-s002 sfm-s001; do
   mkdir -p "$out/turned/$s"
   while read -r tag args; do
     # shellcheck disable=SC2086
-    "$PY" tools/eval/rotate_scan.py "$src/neutral.ply" "$src/gt/neutral.landmarks.gt.json" \
+    "$PY" "$here/tools/eval/rotate_scan.py" "$src/neutral.ply" "$src/gt/neutral.landmarks.gt.json" \
       "$out/turned/$s/$tag.ply" "$out/turned/$s/$tag.gt.json" $args
-    "$fr" landmarks detect "$out/turned/$s/$tag.ply" --model "$out/$m.glb" --quiet \
-      -o "$out/turned/$s/$tag.json" --report "$out/turned/$s/$tag.report.json" >/dev/null
-    "$PY" - "$s" "$tag" "$out/turned/$s/$tag.json" "$out/turned/$s/$tag.gt.json" "$out/turned/$s/$tag.report.json" <<'PY'
-import json, subprocess, sys
-s, tag, det, gt, rep = sys.argv[1:6]
-r = json.loads(subprocess.check_output([sys.executable, 'tools/eval/landmark_error.py', det, gt, '--json']))
-ms = json.load(open(rep))['ms']
-print(f"| {s} | {tag} | {r['mean']:.2f} | {r['p95']:.2f} | {r['worst']} ({r['max']:.1f}) | {ms:.0f} |")
-PY
+    detect_row "$s" "$tag" "$out/turned/$s/$tag.ply" "$out/$m.glb" "$out/turned/$s/$tag.gt.json" "$out/turned/$s/$tag"
   done <<'TURNS'
 yaw+30 --yaw 30
 yaw-30 --yaw -30
