@@ -403,14 +403,17 @@ struct SubjectRun {
 
 // Every capture of a subject corresponded and written to OUT/<capture>.<format>, with the report.
 SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, const fs::path& out,
-                              const std::string& format, bool trust_landmarks, bool quiet) {
+                              const std::string& format, bool trust_landmarks, bool quiet,
+                              const std::string& method = "track") {
   SubjectRun run;
   run.report["subject"] = s.name;
   run.report["steps"] = steps;
+  run.report["method"] = method;
   run.report["landmarks"] = trust_landmarks ? "pinned as given" : "contour points on a scan edge predicted from the neutral";
   Progress progress("correspond", int(s.captures.size()), quiet);
   correspond::CorrespondOptions opt;
   opt.steps = steps;
+  opt.method = method;
   auto results = correspond::correspond_subject(s, opt, trust_landmarks,
                                                 progress.callback());
   for (auto& c : results) {
@@ -423,7 +426,16 @@ SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, co
     nlohmann::ordered_json repaired = nlohmann::ordered_json::object();
     for (std::size_t k = 0; k < c.repair.replaced.size(); ++k)
       repaired[std::string(landmarks::names()[c.repair.replaced[k]])] = c.repair.moved_by[k];
-    j["landmarks_repaired_from_neutral"] = repaired;
+    if (c.tracked) {
+      j["tracked_from_neutral"] = {{"matched", c.track.matched}, {"snapped", c.track.snapped},
+                                   {"unseen", c.track.unseen}, {"flipped", c.track.flipped},
+                                   {"data_rms", c.track.data_rms},
+                                   {"ms", {{"match", c.track.match_ms}, {"solve", c.track.solve_ms}}},
+                                   {"head_rotation_deg", c.track.motion.rotation_degrees()},
+                                   {"landmark_weight", c.track.landmark_weight}};
+    } else {
+      j["landmarks_repaired_from_neutral"] = repaired;
+    }
     j["time_ms"]["read"] = c.read_ms;
     j["time_ms"]["write"] = write_ms;
     run.report["captures"][c.name] = j;
@@ -443,7 +455,7 @@ int run_correspond(const CorrespondArgs& a) {
     if (a.format != "ply" && a.format != "obj" && a.format != "glb")
       throw Error("correspond: --format must be ply, obj or glb");
     const io::Subject s = io::read_subject(a.subject);
-    SubjectRun run = correspond_subject(s, a.steps, a.out, a.format, a.trust_landmarks, a.quiet);
+    SubjectRun run = correspond_subject(s, a.steps, a.out, a.format, a.trust_landmarks, a.quiet, a.method);
     const fs::path rp = a.report.empty() ? a.out / "report.json" : a.report;
     write_file_atomically(rp, run.report.dump(1) + "\n");
     run.written.push_back(rp);
@@ -539,6 +551,7 @@ int run_build(const BuildArgs& a) {
   Progress progress("build", int(s.captures.size()), a.quiet);
   rig::BuildOptions opt;
   opt.trust_landmarks = a.trust_landmarks;
+  opt.correspond.method = a.method;
   rig::BuildResult b = rig::build_rig(s, opt, progress.callback());
   rig::write_rig(a.out, b.rig);
   std::vector<fs::path> written{a.out};

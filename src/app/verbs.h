@@ -55,6 +55,7 @@ struct CorrespondArgs {
   std::string steps = "llLL";
   std::string format = "ply";  // --subject: format of each result
   bool trust_landmarks = false; // --subject: pin every landmark as given (the seed paper)
+  std::string method = "track"; // --subject: track (the neutral followed onto each expression) or project
   bool quiet = false;
 };
 int run_correspond(const CorrespondArgs& args);
@@ -65,6 +66,7 @@ struct BuildArgs {
   bool detect_landmarks = false;  // captures without landmarks get detected ones (needs model)
   std::filesystem::path model;
   bool trust_landmarks = false;
+  std::string method = "track";  // track or project (correspond_subject)
   bool quiet = false;
 };
 int run_build(const BuildArgs& args);

@@ -23,6 +23,10 @@ struct CorrespondOptions {
   // Hits whose scan normal turns more than this from the template normal are on the wrong
   // sheet (the side of the nose, the other lip): cos of the largest angle allowed.
   double min_normal_cos = 0.2;
+  // How correspond_subject corresponds a subject's expressions: "track" deforms the person's
+  // corresponded neutral onto each of them (track.h: the skin followed between the landmarks,
+  // holes bridged smoothly), "project" corresponds every scan on its own as above (the paper).
+  std::string method = "track";
 };
 
 struct StepReport {

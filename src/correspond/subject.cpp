@@ -6,6 +6,7 @@
 #include <exception>
 #include <mutex>
 
+#include "core/error.h"
 #include "geometry/mesh_query.h"
 
 namespace facerig::correspond {
@@ -26,11 +27,27 @@ CaptureResult correspond_capture(const io::Subject& s, const io::CaptureEntry& e
   if (landmarks_out) *landmarks_out = cap.landmarks;
   return c;
 }
+
+CaptureResult track_capture(const io::Subject& s, const io::CaptureEntry& e, const TrackPrecomputation& pre,
+                            const TrackOptions& options, bool all_textures) {
+  using Clock = std::chrono::steady_clock;
+  CaptureResult c;
+  c.name = e.name;
+  c.tracked = true;
+  const auto t = Clock::now();
+  io::Capture cap = io::load_capture(s, e, all_textures);
+  c.read_ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  c.result = track(pre, cap.mesh, *cap.surface, cap.landmarks, options, e.mesh.string(), &c.track);
+  return c;
+}
 }  // namespace
 
 std::vector<CaptureResult> correspond_subject(const io::Subject& s, const CorrespondOptions& options,
                                               bool trust_landmarks, const std::function<void(int, int)>& progress,
                                               bool all_textures) {
+  if (options.method != "track" && options.method != "project")
+    throw Error("correspondence method \"" + options.method + "\": use track (the neutral followed onto each "
+                "expression) or project (each scan on its own, as the paper)");
   const int total = int(s.captures.size());
   std::vector<CaptureResult> out(s.captures.size());
   std::mutex report;
@@ -39,14 +56,20 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
     const std::lock_guard lock(report);
     if (progress) progress(++done, total);
   };
-  // The neutral first: expressions predict their edge landmarks from it.
+  // The neutral first: expressions start from it (track) or predict their edge landmarks from it.
   landmarks::Landmarks neutral_landmarks;
   std::size_t first = 0;
-  if (!s.captures.empty() && s.captures.front().name == "neutral") {
+  const bool has_neutral = !s.captures.empty() && s.captures.front().name == "neutral";
+  if (has_neutral) {
     out[0] = correspond_capture(s, s.captures[0], options, nullptr, all_textures, &neutral_landmarks);
     finished();
     first = 1;
   }
+  const bool tracking = options.method == "track" && has_neutral;
+  const TrackPrecomputation pre =
+      tracking ? track_precomputation(out[0].result.mesh.V, out[0].result.mesh.F, options.steps) : TrackPrecomputation{};
+  TrackOptions track_options;
+  if (trust_landmarks) track_options.edge_clearance = 0;  // every landmark at full weight, as given
   // Then the expressions, independent of each other, as parallel tasks (each builds its own
   // BVH; TBB shares the cores with the loops inside). Errors surface in capture order, as a
   // serial loop's would.
@@ -54,9 +77,13 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
   tbb::parallel_for(tbb::blocked_range<std::size_t>(first, s.captures.size(), 1), [&](const auto& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       try {
-        const bool repair = !trust_landmarks && s.captures[i].name != "neutral" && first == 1;
-        out[i] = correspond_capture(s, s.captures[i], options, repair ? &neutral_landmarks : nullptr, all_textures,
-                                    nullptr);
+        if (tracking) {
+          out[i] = track_capture(s, s.captures[i], pre, track_options, all_textures);
+        } else {
+          const bool repair = !trust_landmarks && s.captures[i].name != "neutral" && first == 1;
+          out[i] = correspond_capture(s, s.captures[i], options, repair ? &neutral_landmarks : nullptr, all_textures,
+                                      nullptr);
+        }
         finished();
       } catch (...) {
         errors[i] = std::current_exception();

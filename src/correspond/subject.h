@@ -6,6 +6,7 @@
 
 #include "correspond/correspond.h"
 #include "correspond/landmark_repair.h"
+#include "correspond/track.h"
 #include "io/subject.h"
 
 namespace facerig::correspond {
@@ -13,7 +14,9 @@ namespace facerig::correspond {
 struct CaptureResult {
   std::string name;
   CorrespondResult result;
-  LandmarkRepair repair;  // contour landmarks predicted from the neutral (expressions only)
+  LandmarkRepair repair;  // contour landmarks predicted from the neutral (expressions only, method project)
+  bool tracked = false;   // deformed from the neutral (method track) rather than projected
+  TrackReport track;      // when tracked
   double read_ms = 0;
 };
 

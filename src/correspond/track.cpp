@@ -1,0 +1,380 @@
+#include "correspond/track.h"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "geometry/mesh_query.h"
+#include "template/subdivide.h"
+#include "template/template.h"
+
+namespace facerig::correspond {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Edges used by one triangle only: holes and the edge of what the scanner saw.
+std::vector<std::array<int, 2>> boundary_edges(const Eigen::MatrixXi& F) {
+  std::unordered_map<std::uint64_t, int> count;
+  count.reserve(std::size_t(F.rows()) * 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = F(f, c), b = F(f, (c + 1) % 3);
+      ++count[(std::uint64_t(std::max(a, b)) << 32) | std::uint64_t(std::min(a, b))];
+    }
+  std::vector<std::array<int, 2>> edges;
+  for (const auto& [key, n] : count)
+    if (n == 1) edges.push_back({int(key >> 32), int(key & 0xffffffffu)});
+  return edges;
+}
+
+// Unit face normals of a scan, #F by 3, turned to face the way the landmarks' face looks.
+Eigen::MatrixXd oriented_face_normals(const Mesh& scan, const geometry::MeshQuery& query,
+                                      const landmarks::Landmarks& lm) {
+  Eigen::MatrixXd N(scan.F.rows(), 3);
+  for (Eigen::Index f = 0; f < scan.F.rows(); ++f) {
+    const Eigen::Vector3d a = scan.V.row(scan.F(f, 0)), b = scan.V.row(scan.F(f, 1)), c = scan.V.row(scan.F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double len = n.norm();
+    N.row(f) = len > 0 ? Eigen::RowVector3d((n / len).transpose()) : Eigen::RowVector3d::Zero();
+  }
+  const Eigen::Vector3d forward = landmarks::face_axes(lm).row(2).transpose();
+  const double h = landmarks::face_size(lm);
+  double votes = 0;
+  for (int i = 0; i < landmarks::kCount; ++i)
+    if (const auto c = query.closest_point(lm[i].transpose(), 0.05 * h)) votes += N.row(c->face).dot(forward);
+  if (votes < 0) N = -N;
+  return N;
+}
+
+}  // namespace
+
+TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen::MatrixXi& F, const std::string& steps,
+                                         int node_steps_back) {
+  TrackPrecomputation pre;
+  pre.P0 = P0;
+  pre.F = F;
+  const Eigen::Index n = P0.rows();
+  // The levels of the subdivision: the nodes' triangles, and linear subdivision from them.
+  const face_template::Template& tpl = face_template::facerig48_template();
+  const int node_level = std::max(0, int(steps.size()) - std::max(0, node_steps_back));
+  Eigen::MatrixXi Fl = tpl.F;
+  int nl = tpl.vertex_count();
+  Eigen::MatrixXi node_F;
+  int nodes = 0;
+  std::vector<std::vector<std::pair<int, double>>> rows;  // fine vertex -> (node, weight)
+  for (int level = 0;; ++level) {
+    if (level == node_level) {
+      node_F = Fl, nodes = nl;
+      rows.assign(std::size_t(nl), {});
+      for (int i = 0; i < nl; ++i) rows[std::size_t(i)] = {{i, 1.0}};
+    }
+    if (level == int(steps.size())) break;
+    const face_template::SubdivisionStep step = face_template::subdivision_step(Fl, nl);
+    if (level >= node_level) {
+      rows.resize(std::size_t(step.new_vertex_count()));
+      for (Eigen::Index e = 0; e < step.edges.rows(); ++e) {
+        std::vector<std::pair<int, double>> r;
+        for (int end : {step.edges(e, 0), step.edges(e, 1)})
+          for (const auto& [node, wgt] : rows[std::size_t(end)]) {
+            auto it = std::find_if(r.begin(), r.end(), [&](const auto& q) { return q.first == node; });
+            if (it == r.end()) r.emplace_back(node, 0.5 * wgt);
+            else it->second += 0.5 * wgt;
+          }
+        rows[std::size_t(nl + e)] = std::move(r);
+      }
+    }
+    Fl = step.F;
+    nl = step.new_vertex_count();
+  }
+  if (nl != n || Fl.rows() != F.rows() || Fl != F)
+    throw Error("tracking: the neutral is not the template subdivided by " + steps + " (" + std::to_string(n) +
+                " vertices, " + std::to_string(F.rows()) + " triangles)");
+  std::vector<Eigen::Triplet<double>> t;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (const auto& [node, wgt] : rows[i]) t.emplace_back(int(i), node, wgt);
+  pre.S.resize(n, nodes);
+  pre.S.setFromTriplets(t.begin(), t.end());
+
+  // The nodes' uniform Laplacian, and the fine vertices' mean edge lengths.
+  std::vector<std::vector<int>> ring(static_cast<std::size_t>(nodes));
+  for (Eigen::Index f = 0; f < node_F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = node_F(f, c), b = node_F(f, (c + 1) % 3);
+      auto& ra = ring[std::size_t(a)];
+      if (std::find(ra.begin(), ra.end(), b) == ra.end()) ra.push_back(b), ring[std::size_t(b)].push_back(a);
+    }
+  t.clear();
+  for (int i = 0; i < nodes; ++i) {
+    const auto& r = ring[std::size_t(i)];
+    t.emplace_back(i, i, 1.0);
+    for (int j : r) t.emplace_back(i, j, -1.0 / double(r.size()));
+  }
+  Eigen::SparseMatrix<double> L(nodes, nodes);
+  L.setFromTriplets(t.begin(), t.end());
+  pre.LtL = Eigen::SparseMatrix<double>(L.transpose()) * L;
+  pre.mean_edge = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd count = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = F(f, c), b = F(f, (c + 1) % 3);
+      const double len = (P0.row(a) - P0.row(b)).norm();
+      pre.mean_edge[a] += len, pre.mean_edge[b] += len, count[a] += 1, count[b] += 1;
+    }
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (count[i] > 0) pre.mean_edge[i] /= count[i];
+  return pre;
+}
+
+Eigen::VectorXd landmark_border_distance(const landmarks::Landmarks& lm, const Mesh& scan) {
+  const auto edges = boundary_edges(scan.F);
+  Eigen::VectorXd d = Eigen::VectorXd::Constant(landmarks::kCount, std::numeric_limits<double>::infinity());
+  for (int k = 0; k < landmarks::kCount; ++k) {
+    const Eigen::Vector3d p = lm[k].transpose();
+    for (const auto& [a, b] : edges) {
+      const Eigen::Vector3d A = scan.V.row(a), B = scan.V.row(b);
+      const double len2 = (B - A).squaredNorm();
+      const double s = len2 > 0 ? std::clamp((p - A).dot(B - A) / len2, 0.0, 1.0) : 0.0;
+      d[k] = std::min(d[k], (A + s * (B - A) - p).norm());
+    }
+  }
+  return d;
+}
+
+CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const geometry::MeshQuery& query,
+                       const landmarks::Landmarks& lm, const TrackOptions& o, const std::string& source,
+                       TrackReport* report_out) {
+  const auto t_start = Clock::now();
+  const Eigen::Index n = pre.P0.rows();
+  if (n < landmarks::kCount || pre.F.rows() == 0)
+    throw Error(source + ": tracking needs a corresponded neutral (at least 48 vertices and a triangle)");
+  landmarks::check_on_surface(lm, query, source);
+  const double h = landmarks::face_size(lm);
+  TrackReport rep;
+  CorrespondResult r;
+
+  // Phase 1, what the scan can say: its normals and its border (holes, the edge of the view),
+  // where a closest point is not the skin's point but only the last one seen.
+  const Eigen::MatrixXd scan_fn = oriented_face_normals(scan, query, lm);
+  std::vector<bool> border_face(std::size_t(scan.F.rows()), false);
+  {
+    std::vector<bool> border_vertex(std::size_t(scan.V.rows()), false);
+    for (const auto& [a, b] : boundary_edges(scan.F)) border_vertex[std::size_t(a)] = border_vertex[std::size_t(b)] = true;
+    for (Eigen::Index f = 0; f < scan.F.rows(); ++f)
+      border_face[std::size_t(f)] = border_vertex[std::size_t(scan.F(f, 0))] || border_vertex[std::size_t(scan.F(f, 1))] ||
+                                    border_vertex[std::size_t(scan.F(f, 2))];
+  }
+
+  // Phase 2, how sure each landmark is: a contour point clicked on the scan's border is the last
+  // point the scanner saw, not the same skin point as the neutral's, so it fades out near the
+  // border. (The lips' and eyelids' points lie on borders of their own, the mouth and the eyes:
+  // those are the skin's edges, and count in full.)
+  const Eigen::VectorXd border_d = landmark_border_distance(lm, scan);
+  Eigen::VectorXd mu = Eigen::VectorXd::Constant(landmarks::kCount, o.landmark_weight);
+  if (o.edge_clearance > 0)
+    for (int k = 0; k < landmarks::kContourCount; ++k)
+      mu[k] = o.landmark_weight * std::clamp(border_d[k] / (o.edge_clearance * h), 0.0, 1.0);
+  rep.landmark_weight.assign(mu.data(), mu.data() + mu.size());
+
+  // Phase 3, the head's motion: the neutral's landmark vertices onto the expression's landmarks
+  // (robustly: the expression moved some of them), a start for the closest points.
+  const Eigen::MatrixXd P0_lm = pre.P0.topRows(landmarks::kCount);
+  const Eigen::MatrixXd L_lm = lm.P;
+  const align::RobustFit head = align::robust_procrustes(P0_lm, L_lm, mu, 0.01 * h);
+  rep.motion = head.T;
+  const Eigen::MatrixXd X0 = head.T.apply(pre.P0);
+  Eigen::MatrixXd X = X0;
+
+  // Phase 4, non-rigid ICP from stiff to supple: Gauss-Newton on the nodes' displacement D
+  // (#C by 3, X = X0 + S D), point-to-plane to the scan, landmarks, and the thin-plate prior.
+  const Eigen::Index nodes = pre.S.cols();
+  const double reach = o.max_distance * h;
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd foot = Eigen::MatrixXd::Zero(n, 3), normal = Eigen::MatrixXd::Zero(n, 3);
+  auto find_matches = [&] {
+    const Eigen::MatrixXd N = vertex_normals(X, pre.F);
+    tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, n, 256), [&](const auto& range) {
+      for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
+        w[i] = 0;
+        const auto c = query.closest_point(X.row(i).transpose(), reach);
+        if (!c || border_face[std::size_t(c->face)]) continue;
+        const Eigen::RowVector3d ns = scan_fn.row(c->face);
+        if (ns.dot(N.row(i)) < o.min_normal_cos) continue;
+        w[i] = 1;
+        foot.row(i) = c->point.transpose();
+        normal.row(i) = ns;
+      }
+    });
+  };
+  // The pattern is that of every vertex matched (unmatched ones add zeros): analysed once.
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+  std::vector<Eigen::Triplet<double>> trip;
+  auto assemble = [&](double lambda, Eigen::VectorXd& g) {
+    trip.clear();
+    g = Eigen::VectorXd::Zero(3 * nodes);
+    for (int k = 0; k < pre.LtL.outerSize(); ++k)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(pre.LtL, k); it; ++it)
+        for (int d = 0; d < 3; ++d) trip.emplace_back(3 * int(it.row()) + d, 3 * int(it.col()) + d, lambda * it.value());
+    for (Eigen::Index i = 0; i < n; ++i) {
+      // Per vertex the 3x3 weight: point-to-plane n n^T, a little point-to-point, the landmark.
+      Eigen::Matrix3d Wi = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d bi = Eigen::Vector3d::Zero();
+      const Eigen::Vector3d x0 = X0.row(i).transpose();
+      if (w[i] > 0) {
+        const Eigen::Vector3d nn = normal.row(i).transpose(), c = foot.row(i).transpose();
+        const Eigen::Matrix3d Wd = w[i] * (nn * nn.transpose() + o.point_weight * Eigen::Matrix3d::Identity());
+        Wi += Wd, bi += Wd * (c - x0);
+      }
+      if (i < landmarks::kCount) {
+        Wi += mu[i] * Eigen::Matrix3d::Identity();
+        bi += mu[i] * (L_lm.row(i).transpose() - x0);
+      }
+      for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator a(pre.S, i); a; ++a) {
+        g.segment<3>(3 * a.col()) += a.value() * bi;
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator b(pre.S, i); b; ++b)
+          for (int r = 0; r < 3; ++r)
+            for (int q = 0; q < 3; ++q)
+              trip.emplace_back(3 * int(a.col()) + r, 3 * int(b.col()) + q, a.value() * b.value() * Wi(r, q));
+      }
+    }
+    Eigen::SparseMatrix<double> H(3 * nodes, 3 * nodes);
+    H.setFromTriplets(trip.begin(), trip.end());
+    return H;
+  };
+  double match_ms = 0, solve_ms = 0;
+  bool analysed = false;
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nodes, 3);
+  for (double lambda : o.stiffness) {
+    for (int it = 0; it < o.iterations_per_stiffness; ++it) {
+      auto tp = Clock::now();
+      find_matches();
+      match_ms += ms_since(tp);
+      tp = Clock::now();
+      Eigen::VectorXd g;
+      const Eigen::SparseMatrix<double> H = assemble(lambda, g);
+      if (!analysed) solver.analyzePattern(H), analysed = true;
+      solver.factorize(H);
+      if (solver.info() != Eigen::Success)
+        throw Error(source + ": the tracking system could not be solved (is the neutral's mesh degenerate?)");
+      const Eigen::VectorXd d = solver.solve(g);
+      for (Eigen::Index k = 0; k < nodes; ++k) D.row(k) = d.segment<3>(3 * k).transpose();
+      X = X0 + pre.S * D;
+      solve_ms += ms_since(tp);
+    }
+  }
+  rep.match_ms = match_ms, rep.solve_ms = solve_ms;
+  find_matches();
+  {
+    double ss = 0;
+    int m = 0;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (w[i] > 0) ss += std::pow((X.row(i) - foot.row(i)).dot(normal.row(i)), 2), ++m;
+    rep.matched = m;
+    rep.data_rms = m ? std::sqrt(ss / m) : 0.0;
+  }
+
+  // Phase 5, onto the scan: each vertex the scan sees moves along its normal only (the tracked
+  // tangential position is the answer); the others keep the smooth continuation.
+  const Eigen::MatrixXd N = vertex_normals(X, pre.F);
+  std::vector<geometry::SurfacePoint> anchor(static_cast<std::size_t>(n));
+  std::vector<int> outcome(static_cast<std::size_t>(n), 0);  // 1 along the normal, 2 closest point, 0 unseen
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, n, 256), [&](const auto& range) {
+    for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
+      const Eigen::Vector3d p = X.row(i).transpose(), nv = N.row(i).transpose();
+      const double along = o.snap_reach * pre.mean_edge[i];
+      auto ok = [&](const geometry::SurfacePoint& s) {
+        return !border_face[std::size_t(s.face)] && scan_fn.row(s.face).dot(nv.transpose()) >= o.min_normal_cos;
+      };
+      std::optional<geometry::SurfacePoint> best;
+      for (double sign : {1.0, -1.0})
+        if (auto hit = query.first_hit(p, sign * nv, 0, along); hit && ok(*hit) && (!best || hit->distance < best->distance))
+          best = hit;
+      if (best) {
+        anchor[std::size_t(i)] = *best, outcome[std::size_t(i)] = 1;
+        continue;
+      }
+      if (w[i] > 0)
+        if (auto c = query.closest_point(p, along); c && ok(*c)) anchor[std::size_t(i)] = *c, outcome[std::size_t(i)] = 2;
+    }
+  });
+  StepReport step;
+  step.kind = 't';
+  step.vertices = int(n);
+  step.triangles = int(pre.F.rows());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int oc = outcome[std::size_t(i)];
+    if (oc > 0) X.row(i) = anchor[std::size_t(i)].point.transpose();
+    step.projected += oc == 1;
+    step.fallback += oc == 2;
+    step.missed += oc == 0;
+  }
+  rep.snapped = step.projected + step.fallback;
+  rep.unseen = step.missed;
+  {
+    const Eigen::MatrixXd& Pm = X0;
+    for (Eigen::Index f = 0; f < pre.F.rows(); ++f) {
+      auto normal = [&](const Eigen::MatrixXd& P) {
+        const Eigen::Vector3d a = P.row(pre.F(f, 0)), b = P.row(pre.F(f, 1)), c = P.row(pre.F(f, 2));
+        return Eigen::Vector3d((b - a).cross(c - a));
+      };
+      rep.flipped += normal(X).dot(normal(Pm)) < 0;
+    }
+  }
+  step.flipped = step.flipped_before_repair = rep.flipped;
+  step.project_ms = ms_since(t_start);
+  r.steps.push_back(step);
+
+  // Phase 6, texture coordinates and residual: from each vertex's point on the scan; a vertex
+  // the scan does not see takes the nearest seen skin's.
+  auto t = Clock::now();
+  const bool uv = scan.has_uv();
+  Eigen::MatrixXd TC = Eigen::MatrixXd::Zero(n, 2);
+  std::vector<double> dist(static_cast<std::size_t>(n), 0.0);
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, n, 512), [&](const auto& range) {
+    for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
+      geometry::SurfacePoint a = anchor[std::size_t(i)];
+      if (outcome[std::size_t(i)] == 0) {
+        auto c = query.closest_point(X.row(i).transpose(), h);
+        if (!c) c = query.closest_point(X.row(i).transpose());
+        if (!c) continue;
+        dist[std::size_t(i)] = c->distance;
+        a = *c;
+      }
+      if (uv)
+        for (int k = 0; k < 3; ++k) TC.row(i) += a.bary[k] * scan.TC.row(scan.FTC(a.face, k));
+    }
+  });
+  r.residual = summarize(std::move(dist));
+  r.residual_ms = ms_since(t);
+  for (int k = 0; k < landmarks::kCount; ++k)
+    r.landmark_residual_max = std::max(r.landmark_residual_max, (X.row(k) - lm.P.row(k)).norm());
+
+  r.mesh.V = X;
+  r.mesh.F = pre.F;
+  if (uv) {
+    r.mesh.TC = TC;
+    r.mesh.FTC = pre.F;
+    r.mesh.texture = scan.texture;
+    r.mesh.texture_name = scan.texture_name;
+  }
+  r.mesh.units = scan.units;
+  if (rep.matched < n / 2)
+    r.warnings.push_back(source + ": only " + std::to_string(rep.matched) + " of " + std::to_string(n) +
+                         " vertices found the scan while tracking the neutral onto it: does the scan show the same "
+                         "face, and do its landmarks match the neutral's?");
+  r.total_ms = ms_since(t_start);
+  if (report_out) *report_out = std::move(rep);
+  return r;
+}
+
+}  // namespace facerig::correspond
