@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <exception>
 #include <mutex>
 
@@ -14,7 +15,7 @@ namespace facerig::correspond {
 namespace {
 CaptureResult correspond_capture(const io::Subject& s, const io::CaptureEntry& e, const CorrespondOptions& options,
                                  const landmarks::Landmarks* neutral_landmarks, bool all_textures,
-                                 landmarks::Landmarks* landmarks_out) {
+                                 landmarks::Landmarks* landmarks_out, io::Capture* capture_out = nullptr) {
   using Clock = std::chrono::steady_clock;
   CaptureResult c;
   c.name = e.name;
@@ -25,6 +26,7 @@ CaptureResult correspond_capture(const io::Subject& s, const io::CaptureEntry& e
   if (neutral_landmarks) c.repair = repair_edge_landmarks(*neutral_landmarks, cap.landmarks, cap.mesh, q);
   c.result = correspond(cap.mesh, q, cap.landmarks, options, e.mesh.string());
   if (landmarks_out) *landmarks_out = cap.landmarks;
+  if (capture_out) *capture_out = std::move(cap);
   return c;
 }
 
@@ -60,16 +62,64 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
   landmarks::Landmarks neutral_landmarks;
   std::size_t first = 0;
   const bool has_neutral = !s.captures.empty() && s.captures.front().name == "neutral";
+  io::Capture neutral_capture;
   if (has_neutral) {
-    out[0] = correspond_capture(s, s.captures[0], options, nullptr, all_textures, &neutral_landmarks);
+    out[0] = correspond_capture(s, s.captures[0], options, nullptr, all_textures, &neutral_landmarks, &neutral_capture);
     finished();
     first = 1;
   }
   const bool tracking = options.method == "track" && has_neutral;
-  const TrackPrecomputation pre =
-      tracking ? track_precomputation(out[0].result.mesh.V, out[0].result.mesh.F, options.steps) : TrackPrecomputation{};
   TrackOptions track_options;
   if (trust_landmarks) track_options.edge_clearance = 0;  // every landmark at full weight, as given
+  if (const char* env = std::getenv("FACERIG_TRACK_DEV")) {  // DEV ONLY: tuning, removed before landing
+    std::string spec = env;
+    std::size_t pos = 0;
+    while (pos < spec.size()) {
+      const std::size_t end = std::min(spec.find(';', pos), spec.size());
+      const std::string kv = spec.substr(pos, end - pos);
+      const std::size_t eq = kv.find('=');
+      const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+      if (k == "stiffness") {
+        track_options.stiffness.clear();
+        std::size_t p2 = 0;
+        while (p2 < v.size()) {
+          const std::size_t e2 = std::min(v.find(',', p2), v.size());
+          track_options.stiffness.push_back(std::stod(v.substr(p2, e2 - p2)));
+          p2 = e2 + 1;
+        }
+      }
+      if (k == "iters") track_options.iterations_per_stiffness = std::stoi(v);
+      if (k == "lm") track_options.landmark_weight = std::stod(v);
+      if (k == "lmdecay") track_options.landmark_decay = std::stod(v);
+      if (k == "incremental") track_options.incremental = std::stoi(v) != 0;
+      if (k == "pw") track_options.point_weight = std::stod(v);
+      if (k == "maxd") track_options.max_distance = std::stod(v);
+      if (k == "cos") track_options.min_normal_cos = std::stod(v);
+      if (k == "edge") track_options.edge_clearance = std::stod(v);
+      if (k == "cot") track_options.cotangent = std::stoi(v) != 0;
+      if (k == "back") track_options.node_steps_back = std::stoi(v);
+      pos = end + 1;
+    }
+  }
+  if (tracking) {
+    // The neutral over holes and shadows: what its scan does not see continued smoothly from
+    // what it does (no fin where the projection collapsed onto the scan's edge), before every
+    // expression starts from it.
+    auto& r = out[0].result;
+    const geometry::MeshQuery& q = *neutral_capture.surface;
+    const double h = landmarks::face_size(neutral_capture.landmarks);
+    const std::vector<bool> seen = seen_by_scan(r.mesh.V, neutral_capture.mesh, q, 1e-4 * h);
+    out[0].track.unseen = fill_unseen(r.mesh.V, r.mesh.F, seen);
+    std::vector<double> dist(static_cast<std::size_t>(r.mesh.V.rows()), 0.0);
+    for (Eigen::Index i = 0; i < r.mesh.V.rows(); ++i)
+      if (!seen[std::size_t(i)])
+        if (const auto c = q.closest_point(r.mesh.V.row(i).transpose())) dist[std::size_t(i)] = c->distance;
+    r.residual = summarize(std::move(dist));
+  }
+  const TrackPrecomputation pre =
+      tracking ? track_precomputation(out[0].result.mesh.V, out[0].result.mesh.F, options.steps,
+                                      track_options.node_steps_back, track_options.cotangent)
+               : TrackPrecomputation{};
   // Then the expressions, independent of each other, as parallel tasks (each builds its own
   // BVH; TBB shares the cores with the loops inside). Errors surface in capture order, as a
   // serial loop's would.

@@ -38,6 +38,17 @@ std::vector<std::array<int, 2>> boundary_edges(const Eigen::MatrixXi& F) {
   return edges;
 }
 
+// Triangles that touch the border: a closest point there is the last point seen, not the skin's.
+std::vector<bool> border_faces(const Eigen::MatrixXi& F, Eigen::Index vertex_count) {
+  std::vector<bool> border_vertex(static_cast<std::size_t>(vertex_count), false);
+  for (const auto& [a, b] : boundary_edges(F)) border_vertex[std::size_t(a)] = border_vertex[std::size_t(b)] = true;
+  std::vector<bool> out(static_cast<std::size_t>(F.rows()), false);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    out[std::size_t(f)] = border_vertex[std::size_t(F(f, 0))] || border_vertex[std::size_t(F(f, 1))] ||
+                          border_vertex[std::size_t(F(f, 2))];
+  return out;
+}
+
 // Unit face normals of a scan, #F by 3, turned to face the way the landmarks' face looks.
 Eigen::MatrixXd oriented_face_normals(const Mesh& scan, const geometry::MeshQuery& query,
                                       const landmarks::Landmarks& lm) {
@@ -60,7 +71,7 @@ Eigen::MatrixXd oriented_face_normals(const Mesh& scan, const geometry::MeshQuer
 }  // namespace
 
 TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen::MatrixXi& F, const std::string& steps,
-                                         int node_steps_back) {
+                                         int node_steps_back, bool cotangent) {
   TrackPrecomputation pre;
   pre.P0 = P0;
   pre.F = F;
@@ -115,10 +126,30 @@ TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen:
       if (std::find(ra.begin(), ra.end(), b) == ra.end()) ra.push_back(b), ring[std::size_t(b)].push_back(a);
     }
   t.clear();
-  for (int i = 0; i < nodes; ++i) {
-    const auto& r = ring[std::size_t(i)];
-    t.emplace_back(i, i, 1.0);
-    for (int j : r) t.emplace_back(i, j, -1.0 / double(r.size()));
+  if (cotangent) {
+    // Cotangent weights, each row normalised: a linear field has no Laplacian on a flat patch,
+    // so the prior costs nothing for a locally affine motion and continues one over holes.
+    std::vector<std::unordered_map<int, double>> wgt(static_cast<std::size_t>(nodes));
+    for (Eigen::Index f = 0; f < node_F.rows(); ++f)
+      for (int c = 0; c < 3; ++c) {
+        const int i = node_F(f, c), j = node_F(f, (c + 1) % 3), k = node_F(f, (c + 2) % 3);
+        const Eigen::Vector3d u = P0.row(i) - P0.row(k), v = P0.row(j) - P0.row(k);
+        const double cot = u.dot(v) / std::max(u.cross(v).norm(), 1e-12);
+        wgt[std::size_t(i)][j] += 0.5 * cot, wgt[std::size_t(j)][i] += 0.5 * cot;
+      }
+    for (int i = 0; i < nodes; ++i) {
+      double sum = 0;
+      for (const auto& [j, x] : wgt[std::size_t(i)]) sum += x;
+      if (std::abs(sum) < 1e-12) continue;
+      t.emplace_back(i, i, 1.0);
+      for (const auto& [j, x] : wgt[std::size_t(i)]) t.emplace_back(i, j, -x / sum);
+    }
+  } else {
+    for (int i = 0; i < nodes; ++i) {
+      const auto& r = ring[std::size_t(i)];
+      t.emplace_back(i, i, 1.0);
+      for (int j : r) t.emplace_back(i, j, -1.0 / double(r.size()));
+    }
   }
   Eigen::SparseMatrix<double> L(nodes, nodes);
   L.setFromTriplets(t.begin(), t.end());
@@ -134,6 +165,66 @@ TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen:
   for (Eigen::Index i = 0; i < n; ++i)
     if (count[i] > 0) pre.mean_edge[i] /= count[i];
   return pre;
+}
+
+int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<bool>& seen) {
+  const Eigen::Index n = V.rows();
+  std::vector<int> slot(static_cast<std::size_t>(n), -1);
+  int unknowns = 0;
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!seen[std::size_t(i)]) slot[std::size_t(i)] = unknowns++;
+  if (unknowns == 0 || unknowns == n) return 0;
+  std::vector<std::vector<int>> ring(static_cast<std::size_t>(n));
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = F(f, c), b = F(f, (c + 1) % 3);
+      auto& ra = ring[std::size_t(a)];
+      if (std::find(ra.begin(), ra.end(), b) == ra.end()) ra.push_back(b), ring[std::size_t(b)].push_back(a);
+    }
+  std::vector<Eigen::Triplet<double>> t;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& r = ring[std::size_t(i)];
+    t.emplace_back(int(i), int(i), 1.0);
+    for (int j : r) t.emplace_back(int(i), j, -1.0 / double(r.size()));
+  }
+  Eigen::SparseMatrix<double> L(n, n);
+  L.setFromTriplets(t.begin(), t.end());
+  const Eigen::SparseMatrix<double> Q = Eigen::SparseMatrix<double>(L.transpose()) * L;
+  // Q_UU X_U = -Q_UK X_K
+  t.clear();
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, 3);
+  for (int k = 0; k < Q.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(Q, k); it; ++it) {
+      const int r = slot[std::size_t(it.row())], c = slot[std::size_t(it.col())];
+      if (r < 0) continue;
+      if (c >= 0) t.emplace_back(r, c, it.value());
+      else rhs.row(r) -= it.value() * V.row(it.col());
+    }
+  Eigen::SparseMatrix<double> A(unknowns, unknowns);
+  A.setFromTriplets(t.begin(), t.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+  if (solver.info() != Eigen::Success) return 0;  // an unseen patch with no seen vertex around it: left as it is
+  const Eigen::MatrixXd X = solver.solve(rhs);
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (slot[std::size_t(i)] >= 0) V.row(i) = X.row(slot[std::size_t(i)]);
+  return unknowns;
+}
+
+std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const geometry::MeshQuery& query,
+                               double tolerance) {
+  const std::vector<bool> border_face = border_faces(scan.F, scan.V.rows());
+  std::vector<char> seen(static_cast<std::size_t>(V.rows()), 0);
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, V.rows(), 512), [&](const auto& range) {
+    for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
+      if (i < landmarks::kCount) {
+        seen[std::size_t(i)] = 1;
+        continue;
+      }
+      const auto c = query.closest_point(V.row(i).transpose(), tolerance);
+      seen[std::size_t(i)] = c && !border_face[std::size_t(c->face)];
+    }
+  });
+  return {seen.begin(), seen.end()};
 }
 
 Eigen::VectorXd landmark_border_distance(const landmarks::Landmarks& lm, const Mesh& scan) {
@@ -166,14 +257,7 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   // Phase 1, what the scan can say: its normals and its border (holes, the edge of the view),
   // where a closest point is not the skin's point but only the last one seen.
   const Eigen::MatrixXd scan_fn = oriented_face_normals(scan, query, lm);
-  std::vector<bool> border_face(std::size_t(scan.F.rows()), false);
-  {
-    std::vector<bool> border_vertex(std::size_t(scan.V.rows()), false);
-    for (const auto& [a, b] : boundary_edges(scan.F)) border_vertex[std::size_t(a)] = border_vertex[std::size_t(b)] = true;
-    for (Eigen::Index f = 0; f < scan.F.rows(); ++f)
-      border_face[std::size_t(f)] = border_vertex[std::size_t(scan.F(f, 0))] || border_vertex[std::size_t(scan.F(f, 1))] ||
-                                    border_vertex[std::size_t(scan.F(f, 2))];
-  }
+  const std::vector<bool> border_face = border_faces(scan.F, scan.V.rows());
 
   // Phase 2, how sure each landmark is: a contour point clicked on the scan's border is the last
   // point the scanner saw, not the same skin point as the neutral's, so it fades out near the
@@ -219,9 +303,13 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   // The pattern is that of every vertex matched (unmatched ones add zeros): analysed once.
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   std::vector<Eigen::Triplet<double>> trip;
-  auto assemble = [&](double lambda, Eigen::VectorXd& g) {
+  auto assemble = [&](double lambda, double mu_scale, const Eigen::MatrixXd& D_prior, Eigen::VectorXd& g) {
     trip.clear();
     g = Eigen::VectorXd::Zero(3 * nodes);
+    if (D_prior.size()) {
+      const Eigen::MatrixXd p = lambda * (pre.LtL * D_prior);
+      for (Eigen::Index k = 0; k < nodes; ++k) g.segment<3>(3 * k) += p.row(k).transpose();
+    }
     for (int k = 0; k < pre.LtL.outerSize(); ++k)
       for (Eigen::SparseMatrix<double>::InnerIterator it(pre.LtL, k); it; ++it)
         for (int d = 0; d < 3; ++d) trip.emplace_back(3 * int(it.row()) + d, 3 * int(it.col()) + d, lambda * it.value());
@@ -236,8 +324,8 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
         Wi += Wd, bi += Wd * (c - x0);
       }
       if (i < landmarks::kCount) {
-        Wi += mu[i] * Eigen::Matrix3d::Identity();
-        bi += mu[i] * (L_lm.row(i).transpose() - x0);
+        Wi += mu_scale * mu[i] * Eigen::Matrix3d::Identity();
+        bi += mu_scale * mu[i] * (L_lm.row(i).transpose() - x0);
       }
       for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator a(pre.S, i); a; ++a) {
         g.segment<3>(3 * a.col()) += a.value() * bi;
@@ -254,14 +342,17 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   double match_ms = 0, solve_ms = 0;
   bool analysed = false;
   Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nodes, 3);
+  Eigen::MatrixXd D_prior;  // empty: the prior holds the displacement itself
   for (double lambda : o.stiffness) {
+    const double mu_scale = std::pow(lambda / o.stiffness.front(), o.landmark_decay);
+    if (o.incremental) D_prior = D;
     for (int it = 0; it < o.iterations_per_stiffness; ++it) {
       auto tp = Clock::now();
       find_matches();
       match_ms += ms_since(tp);
       tp = Clock::now();
       Eigen::VectorXd g;
-      const Eigen::SparseMatrix<double> H = assemble(lambda, g);
+      const Eigen::SparseMatrix<double> H = assemble(lambda, mu_scale, D_prior, g);
       if (!analysed) solver.analyzePattern(H), analysed = true;
       solver.factorize(H);
       if (solver.info() != Eigen::Success)

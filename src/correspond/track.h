@@ -43,7 +43,11 @@ struct TrackOptions {
   // first finds the large motion, the last lets the skin fit closely.
   std::vector<double> stiffness = {1000, 300, 100, 30};
   int iterations_per_stiffness = 2;  // closest points found anew each time (Gauss-Newton)
-  double landmark_weight = 200;      // mu of a landmark well inside the scan
+  double landmark_weight = 200;      // mu of a landmark well inside the scan, at the first stiffness
+  double landmark_decay = 1;         // mu follows (lambda / first lambda)^decay down the schedule
+  bool incremental = false;          // each stiffness regularises the change from the previous one's result
+  int node_steps_back = 2;           // the nodes: this many subdivision steps coarser than the result
+  bool cotangent = true;             // the nodes' Laplacian: cotangent weights (else uniform)
   double point_weight = 0.01;        // a little point-to-point beside point-to-plane, for conditioning
   double max_distance = 0.04;        // matches farther than this times h are refused
   double min_normal_cos = 0.5;       // matches whose scan normal turns more than 60 degrees are refused
@@ -65,7 +69,8 @@ struct TrackPrecomputation {
 /// P0 #V by 3, F #F by 3: the neutral's correspondence, the template subdivided by `steps`
 /// (checked: throws when F is not that). The nodes are the level `node_steps_back` steps coarser.
 TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen::MatrixXi& F,
-                                         const std::string& steps = "llLL", int node_steps_back = 2);
+                                         const std::string& steps = "llLL", int node_steps_back = 2,
+                                         bool cotangent = false);
 
 struct TrackReport {
   int matched = 0;                  // vertices with a scan match in the last iteration
@@ -85,6 +90,17 @@ struct TrackReport {
 CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const geometry::MeshQuery& scan_query,
                        const landmarks::Landmarks& landmarks, const TrackOptions& options, const std::string& source,
                        TrackReport* report = nullptr);
+
+/// Over holes and shadows: the vertices of V (#V by 3, triangles F #F by 3) that are not `seen`
+/// (#V flags) moved to the thin-plate continuation of the seen ones, the minimiser of
+/// |Lap V|^2 (uniform Laplacian) with the seen rows held. Returns how many moved (0 when every
+/// vertex is seen, or none is).
+int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<bool>& seen);
+
+/// Which vertices of a correspondence (V #V by 3) the scan sees: those on it (within `tolerance`)
+/// at a triangle off its border. The first 48 (the landmarks) count as seen.
+std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const geometry::MeshQuery& scan_query,
+                               double tolerance);
 
 /// Distance of each landmark to the scan's border (its holes and the edge of what it saw);
 /// infinity for a scan without border. #48.
