@@ -28,11 +28,9 @@ json.dump(s, open(dst, 'w'), indent=1)
 PY
   "$fr" build "$src" -o "$out/$s-given.glb" --quiet >/dev/null
   "$fr" build "$out/$s-bare" --detect-landmarks --model "$models/$m.glb" -o "$out/$s-detected.glb" --quiet >/dev/null
-  # eval_rig.py reads GLB positions as stored (metres) against mm truth: it scores a copy
-  # labelled as metres that holds mm numbers (as tools/eval-rig-sim-dev.sh does).
+  # eval_rig.py reads GLB positions as metres (glTF's unit) and scores them in the subject's units.
   for k in given detected; do
-    "$fr" convert --quiet "$out/$s-$k.glb" --units m -o "$out/$s-$k.mm.glb" >/dev/null
-    "$PY" "$shared/tools/eval/eval_rig.py" "$src" "$out/$s-$k.mm.glb" > "$out/$s-$k.eval.json"
+    "$PY" "$shared/tools/eval/eval_rig.py" "$src" "$out/$s-$k.glb" > "$out/$s-$k.eval.json"
   done
   "$PY" "$here/tools/eval/compare_rigs.py" "$out/$s-given.glb" "$out/$s-detected.glb" --json > "$out/$s-compare.json"
   "$PY" - "$s" "$out/$s-given.eval.json" "$out/$s-detected.eval.json" "$out/$s-compare.json" <<'PY'

@@ -20,10 +20,7 @@ fi
 mkdir -p "$OUT"
 for s in "${subjects[@]}"; do
   build/facerig build --quiet ${FACERIG_BUILD_ARGS:-} "$SHARED/data/sim-dev/$s" -o "$OUT/$s.glb" --report "$OUT/$s.report.json" >/dev/null
-  # eval_rig.py reads GLB positions as they are stored (metres, as glTF requires) and compares
-  # them with mm ground truth; a copy labelled as metres is written with mm numbers for it.
-  build/facerig convert --quiet "$OUT/$s.glb" --units m -o "$OUT/$s.mm.glb" >/dev/null
-  $PY "$SHARED/tools/eval/eval_rig.py" "$SHARED/data/sim-dev/$s" "$OUT/$s.mm.glb" > "$OUT/$s.eval.json"
+  $PY "$SHARED/tools/eval/eval_rig.py" "$SHARED/data/sim-dev/$s" "$OUT/$s.glb" > "$OUT/$s.eval.json"
   $PY tools/eval/rig_motion.py "$SHARED/data/sim-dev/$s" "$OUT/$s.report.json" "$OUT/$s.glb" > "$OUT/$s.motion.json"
 done
 $PY - "$OUT" "${subjects[@]}" <<'PY'

@@ -30,8 +30,7 @@ for pair in "${pairs[@]}"; do
       [ -f "$r.eval.json" ] && continue
       build/facerig transfer --quiet "$OUT/$base.glb" --to "$d/neutral.ply" --landmarks "$d/neutral.landmarks.json" \
         --method $m -o "$r.glb" --report "$r.report.json" >/dev/null
-      build/facerig convert --quiet "$r.glb" --units m -o "$r.mm.glb" >/dev/null  # eval_rig reads raw metres as mm
-      $PY "$SHARED/tools/eval/eval_rig.py" "$d" "$r.mm.glb" > "$r.eval.json.tmp" && mv "$r.eval.json.tmp" "$r.eval.json"
+      $PY "$SHARED/tools/eval/eval_rig.py" "$d" "$r.glb" > "$r.eval.json.tmp" && mv "$r.eval.json.tmp" "$r.eval.json"
     done
   }
 done

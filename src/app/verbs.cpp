@@ -409,7 +409,9 @@ SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, co
   run.report["subject"] = s.name;
   run.report["steps"] = steps;
   run.report["method"] = method;
-  run.report["landmarks"] = trust_landmarks ? "pinned as given" : "contour points on a scan edge predicted from the neutral";
+  run.report["landmarks"] = trust_landmarks      ? "pinned as given"
+                            : method == "track" ? "soft, contour points fading out near a scan's border"
+                                                : "contour points on a scan edge predicted from the neutral";
   Progress progress("correspond", int(s.captures.size()), quiet);
   correspond::CorrespondOptions opt;
   opt.steps = steps;
@@ -426,6 +428,9 @@ SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, co
     nlohmann::ordered_json repaired = nlohmann::ordered_json::object();
     for (std::size_t k = 0; k < c.repair.replaced.size(); ++k)
       repaired[std::string(landmarks::names()[c.repair.replaced[k]])] = c.repair.moved_by[k];
+    // Vertices the scan does not see (holes, shadows, beyond its edge): on the smooth continuation
+    // of the rest (track; the neutral's filled by a thin plate) or on the subdivided surface (project).
+    j["unseen"] = method == "track" ? c.track.unseen : c.result.steps.back().missed;
     if (c.tracked) {
       j["tracked_from_neutral"] = {{"matched", c.track.matched}, {"snapped", c.track.snapped},
                                    {"unseen", c.track.unseen}, {"flipped", c.track.flipped},

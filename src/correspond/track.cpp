@@ -164,6 +164,35 @@ TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen:
     }
   for (Eigen::Index i = 0; i < n; ++i)
     if (count[i] > 0) pre.mean_edge[i] /= count[i];
+
+  // The pattern: full 3x3 blocks wherever the prior couples two nodes (which covers every pair
+  // of nodes a fine vertex blends: they share a triangle).
+  t.clear();
+  for (int k = 0; k < pre.LtL.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(pre.LtL, k); it; ++it)
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q) t.emplace_back(3 * int(it.row()) + r, 3 * int(it.col()) + q, 0.0);
+  pre.H.resize(3 * nodes, 3 * nodes);
+  pre.H.setFromTriplets(t.begin(), t.end());
+  pre.H.makeCompressed();
+  auto at = [&](int row, int col) {
+    const int* begin = pre.H.innerIndexPtr() + pre.H.outerIndexPtr()[col];
+    const int* end = pre.H.innerIndexPtr() + pre.H.outerIndexPtr()[col + 1];
+    const int* p = std::lower_bound(begin, end, row);
+    if (p == end || *p != row) throw Error("tracking: a fine vertex blends nodes that share no triangle");
+    return int(p - pre.H.innerIndexPtr());
+  };
+  for (int k = 0; k < pre.LtL.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(pre.LtL, k); it; ++it)
+      for (int d = 0; d < 3; ++d) pre.prior_at.push_back(at(3 * int(it.row()) + d, 3 * int(it.col()) + d));
+  pre.pair_start.assign(std::size_t(n) + 1, 0);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    pre.pair_start[std::size_t(i)] = int(pre.pair_at.size());
+    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator a(pre.S, i); a; ++a)
+      for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator b(pre.S, i); b; ++b)
+        for (int q = 0; q < 3; ++q) pre.pair_at.push_back(at(3 * int(a.col()), 3 * int(b.col()) + q));
+  }
+  pre.pair_start[std::size_t(n)] = int(pre.pair_at.size());
   return pre;
 }
 
@@ -302,17 +331,19 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   };
   // The pattern is that of every vertex matched (unmatched ones add zeros): analysed once.
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
-  std::vector<Eigen::Triplet<double>> trip;
+  Eigen::SparseMatrix<double> H = pre.H;
   auto assemble = [&](double lambda, double mu_scale, const Eigen::MatrixXd& D_prior, Eigen::VectorXd& g) {
-    trip.clear();
+    double* value = H.valuePtr();
+    std::fill(value, value + H.nonZeros(), 0.0);
     g = Eigen::VectorXd::Zero(3 * nodes);
     if (D_prior.size()) {
       const Eigen::MatrixXd p = lambda * (pre.LtL * D_prior);
       for (Eigen::Index k = 0; k < nodes; ++k) g.segment<3>(3 * k) += p.row(k).transpose();
     }
+    std::size_t e = 0;
     for (int k = 0; k < pre.LtL.outerSize(); ++k)
-      for (Eigen::SparseMatrix<double>::InnerIterator it(pre.LtL, k); it; ++it)
-        for (int d = 0; d < 3; ++d) trip.emplace_back(3 * int(it.row()) + d, 3 * int(it.col()) + d, lambda * it.value());
+      for (Eigen::SparseMatrix<double>::InnerIterator it(pre.LtL, k); it; ++it, ++e)
+        for (int d = 0; d < 3; ++d) value[pre.prior_at[3 * e + std::size_t(d)]] += lambda * it.value();
     for (Eigen::Index i = 0; i < n; ++i) {
       // Per vertex the 3x3 weight: point-to-plane n n^T, a little point-to-point, the landmark.
       Eigen::Matrix3d Wi = Eigen::Matrix3d::Zero();
@@ -327,17 +358,17 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
         Wi += mu_scale * mu[i] * Eigen::Matrix3d::Identity();
         bi += mu_scale * mu[i] * (L_lm.row(i).transpose() - x0);
       }
+      if (Wi.isZero(0)) continue;
+      const int* slot = pre.pair_at.data() + pre.pair_start[std::size_t(i)];
       for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator a(pre.S, i); a; ++a) {
         g.segment<3>(3 * a.col()) += a.value() * bi;
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator b(pre.S, i); b; ++b)
-          for (int r = 0; r < 3; ++r)
-            for (int q = 0; q < 3; ++q)
-              trip.emplace_back(3 * int(a.col()) + r, 3 * int(b.col()) + q, a.value() * b.value() * Wi(r, q));
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator b(pre.S, i); b; ++b, slot += 3) {
+          const double ab = a.value() * b.value();
+          for (int q = 0; q < 3; ++q)  // column 3b+q holds rows 3a, 3a+1, 3a+2 in a row
+            for (int r = 0; r < 3; ++r) value[slot[q] + r] += ab * Wi(r, q);
+        }
       }
     }
-    Eigen::SparseMatrix<double> H(3 * nodes, 3 * nodes);
-    H.setFromTriplets(trip.begin(), trip.end());
-    return H;
   };
   double match_ms = 0, solve_ms = 0;
   bool analysed = false;
@@ -352,7 +383,7 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
       match_ms += ms_since(tp);
       tp = Clock::now();
       Eigen::VectorXd g;
-      const Eigen::SparseMatrix<double> H = assemble(lambda, mu_scale, D_prior, g);
+      assemble(lambda, mu_scale, D_prior, g);
       if (!analysed) solver.analyzePattern(H), analysed = true;
       solver.factorize(H);
       if (solver.info() != Eigen::Success)

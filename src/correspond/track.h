@@ -64,6 +64,12 @@ struct TrackPrecomputation {
   Eigen::SparseMatrix<double, Eigen::RowMajor> S;  // #V by #C: fine displacement from the nodes'
   Eigen::SparseMatrix<double> LtL;   // #C by #C: Lap^T Lap, Lap the nodes' uniform graph Laplacian
   Eigen::VectorXd mean_edge;         // #V mean length of the edges at each fine vertex
+  // The Gauss-Newton matrix's pattern (3 #C square: a 3x3 block per pair of nodes the prior
+  // couples), and where each term adds into its values, so that a solve assembles in place.
+  Eigen::SparseMatrix<double> H;
+  std::vector<int> prior_at;  // per stored entry of LtL (storage order): value index of (3r+d, 3c+d), d = 0..2
+  std::vector<int> pair_at;   // per fine vertex, per pair (a, b) of its row of S: value index of (3a, 3b+q), q = 0..2
+  std::vector<int> pair_start;  // #V + 1: where each fine vertex's pairs begin in pair_at (3 ints a pair)
 };
 
 /// P0 #V by 3, F #F by 3: the neutral's correspondence, the template subdivided by `steps`

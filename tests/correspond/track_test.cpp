@@ -183,3 +183,57 @@ TEST(Track, SampleSubjectDriftIsLowerThanProjectionsAndTheResultLiesOnTheScan) {
   }
   EXPECT_LT(sum_t, sum_p);
 }
+
+TEST(FillUnseen, APlaneWithItsMiddleLostComesBackFlat) {
+  // A 7 by 7 grid on z = 0, each square split along one diagonal; the middle 3 by 3 vertices
+  // are "unseen" and pushed away. The thin-plate continuation of a plane is the plane.
+  const int n = 7;
+  Eigen::MatrixXd V(n * n, 3);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) V.row(y * n + x) << x, y, 0;
+  Eigen::MatrixXi F(2 * (n - 1) * (n - 1), 3);
+  int f = 0;
+  for (int y = 0; y + 1 < n; ++y)
+    for (int x = 0; x + 1 < n; ++x) {
+      const int a = y * n + x, b = a + 1, c = a + n, d = c + 1;
+      F.row(f++) << a, b, d;
+      F.row(f++) << a, d, c;
+    }
+  const Eigen::MatrixXd truth = V;
+  std::vector<bool> seen(std::size_t(n * n), true);
+  for (int y = 2; y <= 4; ++y)
+    for (int x = 2; x <= 4; ++x) {
+      seen[std::size_t(y * n + x)] = false;
+      V.row(y * n + x) += Eigen::RowVector3d(0.3, -0.2, 5.0);
+    }
+  EXPECT_EQ(correspond::fill_unseen(V, F, seen), 9);
+  EXPECT_LT(test::worst(V, truth), 1e-9);
+  // Nothing unseen, or nothing seen: nothing to continue from, nothing moves.
+  Eigen::MatrixXd W = V;
+  EXPECT_EQ(correspond::fill_unseen(W, F, std::vector<bool>(std::size_t(n * n), true)), 0);
+  EXPECT_EQ(correspond::fill_unseen(W, F, std::vector<bool>(std::size_t(n * n), false)), 0);
+  EXPECT_TRUE(W == V);
+}
+
+TEST(TrackCli, MethodProjectKeepsThePapersPerScanCorrespondenceAndAnUnknownOneIsRefused) {
+  const fs::path out = test::scratch("track_cli");
+  const auto track = test::run_cli("correspond --quiet --subject '" + test::sample_subject().string() + "' -o '" +
+                                   (out / "track").string() + "'");
+  ASSERT_EQ(track.exit_code, 0) << track.output;
+  const auto project = test::run_cli("correspond --quiet --method project --subject '" +
+                                     test::sample_subject().string() + "' -o '" + (out / "project").string() + "'");
+  ASSERT_EQ(project.exit_code, 0) << project.output;
+  const auto rt = nlohmann::json::parse(read_file(out / "track" / "report.json"));
+  const auto rp = nlohmann::json::parse(read_file(out / "project" / "report.json"));
+  EXPECT_EQ(rt["method"], "track");
+  EXPECT_EQ(rp["method"], "project");
+  EXPECT_TRUE(rt["captures"]["joy"].contains("tracked_from_neutral"));
+  EXPECT_GT(rt["captures"]["joy"]["tracked_from_neutral"]["matched"].get<int>(), 8000);
+  EXPECT_FALSE(rp["captures"]["joy"].contains("tracked_from_neutral"));
+  EXPECT_EQ(rp["captures"]["joy"]["steps"].size(), 4u);  // the paper's four subdivision steps
+  const auto bad = test::run_cli("correspond --quiet --method warp --subject '" + test::sample_subject().string() +
+                                 "' -o '" + (out / "bad").string() + "'");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--method"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(out / "bad"));
+}
