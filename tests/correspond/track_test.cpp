@@ -46,9 +46,9 @@ Eigen::RowVector3d warp(const Eigen::RowVector3d& p, const Eigen::RowVector3d& c
   const Eigen::RowVector3d q = p - centre;
   const Eigen::RowVector3d cheek = centre + Eigen::RowVector3d(0.3 * h, -0.1 * h, 0);
   const double g = std::exp(-(p - cheek).squaredNorm() / (2 * 0.25 * h * 0.25 * h));
-  const Eigen::RowVector3d bump = g * Eigen::RowVector3d(0.02 * h, -0.04 * h, 0.03 * h);
+  const Eigen::RowVector3d bump = g * Eigen::RowVector3d(0.03 * h, -0.06 * h, 0.045 * h);
   const double below = std::max(0.0, -q.y() / h);
-  const Eigen::RowVector3d stretch(0, -0.03 * h * below, 0);
+  const Eigen::RowVector3d stretch(0, -0.05 * h * below, 0);
   return centre + (q * R.transpose()) + bump + stretch;
 }
 
