@@ -178,8 +178,11 @@ TEST(CorrespondCli, SubjectFolderWritesEveryCaptureAndAReport) {
     EXPECT_FALSE(m.texture.empty()) << e;
   }
   const auto report = nlohmann::json::parse(read_file(out / "report.json"));
-  EXPECT_EQ(report["captures"]["joy"]["steps"].size(), 4u);
-  EXPECT_EQ(report["captures"]["joy"]["steps"][3]["vertices"], 9648);
+  // The neutral is subdivided and projected in four steps; the expressions are tracked from it.
+  EXPECT_EQ(report["captures"]["neutral"]["steps"].size(), 4u);
+  EXPECT_EQ(report["captures"]["neutral"]["steps"][3]["vertices"], 9648);
+  EXPECT_EQ(report["captures"]["joy"]["vertices"], 9648);
+  EXPECT_TRUE(report["captures"]["joy"].contains("tracked_from_neutral"));
   const auto bad = test::run_cli("correspond '" + (test::sample_subject() / "joy.ply").string() + "' -o '" +
                                  (out / "x.ply").string() + "'");
   EXPECT_NE(bad.exit_code, 0);
