@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
   }
   std::vector<std::string> methods = method == "both" ? std::vector<std::string>{"project", "track"}
                                                       : std::vector<std::string>{method};
-  std::printf("%-16s %-9s %-10s %10s %7s %7s %8s %9s\n", "subject", "method", "capture", "drift mm", "p95",
-              "unseen", "ms", "read ms");
+  std::printf("%-16s %-9s %-10s %10s %7s %7s %8s %9s %9s %9s\n", "subject", "method", "capture", "drift mm", "p95",
+              "unseen", "ms", "read ms", "match ms", "solve ms");
   for (const auto& dir : subjects) {
     const io::Subject s = io::read_subject(dir);
     const Mesh gt0 = io::read_mesh(dir / "gt" / "neutral.gt.obj", {.load_texture = false});
@@ -55,13 +55,15 @@ int main(int argc, char** argv) {
       int n = 0;
       for (const auto& c : caps) {
         const Mesh gt = io::read_mesh(dir / "gt" / (c.name + ".gt.obj"), {.load_texture = false});
-        const auto d = correspond::correspondence_drift(caps.front().result.mesh.V, c.result.mesh.V, gt0, gt);
+        // Every vertex, as scansim.py eval-correspondence's "drift" counts them.
+        const auto d = correspond::correspondence_drift(caps.front().result.mesh.V, c.result.mesh.V, gt0, gt, 1e9);
         const int unseen = c.tracked ? c.track.unseen : c.result.steps.back().missed;
-        std::printf("%-16s %-9s %-10s %10.3f %7.3f %7d %8.0f %9.0f\n", s.name.c_str(), m.c_str(), c.name.c_str(), d.mean,
-                    d.p95, unseen, c.result.total_ms, c.read_ms);
+        std::printf("%-16s %-9s %-10s %10.3f %7.3f %7d %8.0f %9.0f %9.0f %9.0f\n", s.name.c_str(), m.c_str(),
+                    c.name.c_str(), d.mean, d.p95, unseen, c.result.total_ms, c.read_ms, c.track.match_ms,
+                    c.track.solve_ms);
         if (c.name != "neutral") sum += d.mean, sum95 += d.p95, ++n;
       }
-      std::printf("%-16s %-9s %-10s %10.3f %7.3f %7s %8.0f   (whole subject, 2 cores)\n", s.name.c_str(), m.c_str(),
+      std::printf("%-16s %-9s %-10s %10.3f %7.3f %7s %8.0f   (whole subject, read included, 2 cores)\n", s.name.c_str(), m.c_str(),
                   "MEAN", n ? sum / n : 0.0, n ? sum95 / n : 0.0, "", total);
     }
   }

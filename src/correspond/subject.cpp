@@ -3,7 +3,6 @@
 #include <tbb/parallel_for.h>
 
 #include <chrono>
-#include <cstdlib>
 #include <exception>
 #include <mutex>
 
@@ -71,36 +70,6 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
   const bool tracking = options.method == "track" && has_neutral;
   TrackOptions track_options;
   if (trust_landmarks) track_options.edge_clearance = 0;  // every landmark at full weight, as given
-  if (const char* env = std::getenv("FACERIG_TRACK_DEV")) {  // DEV ONLY: tuning, removed before landing
-    std::string spec = env;
-    std::size_t pos = 0;
-    while (pos < spec.size()) {
-      const std::size_t end = std::min(spec.find(';', pos), spec.size());
-      const std::string kv = spec.substr(pos, end - pos);
-      const std::size_t eq = kv.find('=');
-      const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
-      if (k == "stiffness") {
-        track_options.stiffness.clear();
-        std::size_t p2 = 0;
-        while (p2 < v.size()) {
-          const std::size_t e2 = std::min(v.find(',', p2), v.size());
-          track_options.stiffness.push_back(std::stod(v.substr(p2, e2 - p2)));
-          p2 = e2 + 1;
-        }
-      }
-      if (k == "iters") track_options.iterations_per_stiffness = std::stoi(v);
-      if (k == "lm") track_options.landmark_weight = std::stod(v);
-      if (k == "lmdecay") track_options.landmark_decay = std::stod(v);
-      if (k == "incremental") track_options.incremental = std::stoi(v) != 0;
-      if (k == "pw") track_options.point_weight = std::stod(v);
-      if (k == "maxd") track_options.max_distance = std::stod(v);
-      if (k == "cos") track_options.min_normal_cos = std::stod(v);
-      if (k == "edge") track_options.edge_clearance = std::stod(v);
-      if (k == "cot") track_options.cotangent = std::stoi(v) != 0;
-      if (k == "back") track_options.node_steps_back = std::stoi(v);
-      pos = end + 1;
-    }
-  }
   if (tracking) {
     // The neutral over holes and shadows: what its scan does not see continued smoothly from
     // what it does (no fin where the projection collapsed onto the scan's edge), before every
@@ -110,6 +79,7 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
     const double h = landmarks::face_size(neutral_capture.landmarks);
     const std::vector<bool> seen = seen_by_scan(r.mesh.V, neutral_capture.mesh, q, 1e-4 * h);
     out[0].track.unseen = fill_unseen(r.mesh.V, r.mesh.F, seen);
+    if (r.mesh.has_per_vertex_uv()) fill_unseen(r.mesh.TC, r.mesh.F, seen);  // the colour camera saw most shadows
     std::vector<double> dist(static_cast<std::size_t>(r.mesh.V.rows()), 0.0);
     for (Eigen::Index i = 0; i < r.mesh.V.rows(); ++i)
       if (!seen[std::size_t(i)])

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "geometry/mesh_query.h"
@@ -221,7 +222,7 @@ int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<
   const Eigen::SparseMatrix<double> Q = Eigen::SparseMatrix<double>(L.transpose()) * L;
   // Q_UU X_U = -Q_UK X_K
   t.clear();
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, 3);
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, V.cols());
   for (int k = 0; k < Q.outerSize(); ++k)
     for (Eigen::SparseMatrix<double>::InnerIterator it(Q, k); it; ++it) {
       const int r = slot[std::size_t(it.row())], c = slot[std::size_t(it.col())];
@@ -241,7 +242,30 @@ int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<
 
 std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const geometry::MeshQuery& query,
                                double tolerance) {
-  const std::vector<bool> border_face = border_faces(scan.F, scan.V.rows());
+  // A point on the rim itself (on a border edge or at a border vertex) is where a vertex the
+  // scan did not see collapses; one inside a triangle that touches the border is still skin.
+  const auto edges = boundary_edges(scan.F);
+  std::unordered_set<std::uint64_t> rim;
+  std::vector<bool> rim_vertex(static_cast<std::size_t>(scan.V.rows()), false);
+  for (const auto& [a, b] : edges) {
+    rim.insert((std::uint64_t(std::max(a, b)) << 32) | std::uint64_t(std::min(a, b)));
+    rim_vertex[std::size_t(a)] = rim_vertex[std::size_t(b)] = true;
+  }
+  auto on_rim = [&](const geometry::SurfacePoint& p) {
+    int zeros = 0, last = -1;
+    for (int k = 0; k < 3; ++k)
+      if (p.bary[k] < 1e-6) ++zeros, last = k;
+    if (zeros >= 2) {
+      Eigen::Index k = 0;
+      p.bary.maxCoeff(&k);
+      return bool(rim_vertex[std::size_t(scan.F(p.face, int(k)))]);
+    }
+    if (zeros == 1) {
+      const int a = scan.F(p.face, (last + 1) % 3), b = scan.F(p.face, (last + 2) % 3);
+      return rim.count((std::uint64_t(std::max(a, b)) << 32) | std::uint64_t(std::min(a, b))) > 0;
+    }
+    return false;
+  };
   std::vector<char> seen(static_cast<std::size_t>(V.rows()), 0);
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, V.rows(), 512), [&](const auto& range) {
     for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
@@ -250,7 +274,7 @@ std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const
         continue;
       }
       const auto c = query.closest_point(V.row(i).transpose(), tolerance);
-      seen[std::size_t(i)] = c && !border_face[std::size_t(c->face)];
+      seen[std::size_t(i)] = c && !on_rim(*c);
     }
   });
   return {seen.begin(), seen.end()};
@@ -476,6 +500,13 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
         for (int k = 0; k < 3; ++k) TC.row(i) += a.bary[k] * scan.TC.row(scan.FTC(a.face, k));
     }
   });
+  if (uv) {
+    // Over a hole the colour camera usually still saw the skin (a laser shadow): continue the
+    // texture coordinates smoothly from the seen vertices instead of smearing the rim's colour.
+    std::vector<bool> seen(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) seen[std::size_t(i)] = outcome[std::size_t(i)] != 0;
+    fill_unseen(TC, pre.F, seen);
+  }
   r.residual = summarize(std::move(dist));
   r.residual_ms = ms_since(t);
   for (int k = 0; k < landmarks::kCount; ++k)

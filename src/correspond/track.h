@@ -97,14 +97,16 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
                        const landmarks::Landmarks& landmarks, const TrackOptions& options, const std::string& source,
                        TrackReport* report = nullptr);
 
-/// Over holes and shadows: the vertices of V (#V by 3, triangles F #F by 3) that are not `seen`
-/// (#V flags) moved to the thin-plate continuation of the seen ones, the minimiser of
-/// |Lap V|^2 (uniform Laplacian) with the seen rows held. Returns how many moved (0 when every
+/// Over holes and shadows: the rows of V (#V by any number of columns: positions, texture
+/// coordinates; triangles F #F by 3) that are not `seen` (#V flags) moved to the thin-plate
+/// continuation of the seen ones, the minimiser of |Lap V|^2 (uniform Laplacian) with the seen
+/// rows held. Returns how many moved (0 when every
 /// vertex is seen, or none is).
 int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<bool>& seen);
 
 /// Which vertices of a correspondence (V #V by 3) the scan sees: those on it (within `tolerance`)
-/// at a triangle off its border. The first 48 (the landmarks) count as seen.
+/// and not on its rim (a border edge or vertex, where the projection collapses what it did not
+/// see). The first 48 (the landmarks) count as seen.
 std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const geometry::MeshQuery& scan_query,
                                double tolerance);
 
