@@ -66,7 +66,7 @@ target_compile_definitions(facerig PUBLIC FACERIG_VERSION="${PROJECT_VERSION}")
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # The CLI: one translation unit includes CLI11 (it is slow to compile).
-file(GLOB FACERIG_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp)
+file(GLOB FACERIG_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp ${CMAKE_SOURCE_DIR}/src/app/verbs/*.cpp)
 add_executable(facerig_cli ${FACERIG_APP_SOURCES})
 set_target_properties(facerig_cli PROPERTIES OUTPUT_NAME facerig)
 target_compile_options(facerig_cli PRIVATE ${FACERIG_WARNINGS})

@@ -1,4 +1,4 @@
-// facerig: the command-line front end. Parsing only; each verb lives in verbs.cpp.
+// facerig: the command-line front end. Parsing only; each verb lives in verbs/<verb>.cpp.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <spdlog/spdlog.h>

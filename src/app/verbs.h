@@ -1,4 +1,5 @@
-// The CLI verbs, one function each, over plain option structs (main.cpp parses them).
+// The CLI verbs, one function each (src/app/verbs/<verb>.cpp), over plain option structs
+// (main.cpp parses them). Each validates, calls the library, writes and prints.
 #pragma once
 #include <filesystem>
 #include <string>

@@ -9,11 +9,18 @@
 
 namespace facerig::face_template {
 
+/// The template's landmark vertices: vertex i is landmark i of facerig-48.
+inline constexpr int kLandmarkVertices = 48;
+/// The template subdivided with the default steps llLL: every corresponded face, rig and
+/// face model has these counts (docs/template.md).
+inline constexpr int kSubdividedVertices = 9648;
+inline constexpr int kSubdividedTriangles = 18944;
+
 struct Template {
   Eigen::MatrixXi F;             // 74 by 3; vertex i is landmark i; CCW seen from the front
   std::vector<int> outer_loop;   // the 14 contour vertices, in order
   std::vector<int> mouth_loop;   // the 8 mouth-opening vertices, in order
-  int vertex_count() const { return 48; }
+  int vertex_count() const { return kLandmarkVertices; }
 };
 
 /// The template shipped with facerig.

@@ -1,0 +1,64 @@
+#include "app/correspond_run.h"
+
+#include <chrono>
+#include <spdlog/spdlog.h>
+
+#include "app/progress.h"
+#include "io/mesh_io.h"
+#include "landmarks/facerig48.h"
+
+namespace facerig::app {
+namespace fs = std::filesystem;
+
+nlohmann::ordered_json correspond_report(const correspond::CorrespondResult& r) {
+  nlohmann::ordered_json j;
+  j["vertices"] = r.mesh.V.rows();
+  j["triangles"] = r.mesh.F.rows();
+  j["units"] = r.mesh.units;
+  nlohmann::ordered_json steps = nlohmann::ordered_json::array();
+  for (const auto& s : r.steps)
+    steps.push_back({{"kind", std::string(1, s.kind)}, {"vertices", s.vertices}, {"triangles", s.triangles},
+                     {"projected", s.projected}, {"fallback_closest", s.fallback}, {"missed", s.missed},
+                     {"wrong_sheet_hits", s.wrong_sheet}, {"flipped", s.flipped},
+                     {"flipped_before_repair", s.flipped_before_repair},
+                     {"subdivide_ms", s.subdivide_ms}, {"project_ms", s.project_ms}});
+  j["steps"] = steps;
+  j["residual_to_scan"] = {{"mean", r.residual.mean}, {"p95", r.residual.p95}, {"max", r.residual.max}};
+  j["landmark_residual_max"] = r.landmark_residual_max;
+  j["time_ms"] = {{"bvh", r.bvh_ms}, {"residual", r.residual_ms}, {"correspond_total", r.total_ms}};
+  j["warnings"] = r.warnings;
+  return j;
+}
+
+SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, const fs::path& out,
+                              const std::string& format, bool trust_landmarks, bool quiet) {
+  SubjectRun run;
+  run.report["subject"] = s.name;
+  run.report["steps"] = steps;
+  run.report["landmarks"] = trust_landmarks ? "pinned as given" : "contour points on a scan edge predicted from the neutral";
+  Progress progress("correspond", int(s.captures.size()), quiet);
+  correspond::CorrespondOptions opt;
+  opt.steps = steps;
+  auto results = correspond::correspond_subject(s, opt, trust_landmarks,
+                                                progress.callback());
+  for (auto& c : results) {
+    for (const auto& w : c.result.warnings) spdlog::warn("{}", w);
+    const auto t = std::chrono::steady_clock::now();
+    const auto written = io::write_mesh(out / (c.name + "." + format), c.result.mesh);
+    const double write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+    auto j = correspond_report(c.result);
+    j["scan"] = s.find(c.name)->mesh.string();
+    nlohmann::ordered_json repaired = nlohmann::ordered_json::object();
+    for (std::size_t k = 0; k < c.repair.replaced.size(); ++k)
+      repaired[std::string(landmarks::names()[c.repair.replaced[k]])] = c.repair.moved_by[k];
+    j["landmarks_repaired_from_neutral"] = repaired;
+    j["time_ms"]["read"] = c.read_ms;
+    j["time_ms"]["write"] = write_ms;
+    run.report["captures"][c.name] = j;
+    run.written.insert(run.written.end(), written.begin(), written.end());
+    run.results.push_back(std::move(c));
+  }
+  return run;
+}
+
+}  // namespace facerig::app

@@ -1,0 +1,39 @@
+#include "app/detected.h"
+
+#include <cmath>
+
+namespace facerig::app {
+namespace fs = std::filesystem;
+
+std::pair<int, nlohmann::json> confidences(const reconstruct::DetectResult& r) {
+  int low_i = 0;
+  nlohmann::json conf = nlohmann::json::object();
+  for (int k = 0; k < landmarks::kCount; ++k) {
+    if (r.confidence[std::size_t(k)] < r.confidence[std::size_t(low_i)]) low_i = k;
+    conf[std::string(landmarks::names()[std::size_t(k)])] = std::round(r.confidence[std::size_t(k)] * 1000) / 1000;
+  }
+  return {low_i, conf};
+}
+
+void write_detected(const fs::path& out, const reconstruct::DetectResult& r, const fs::path& model, const fs::path& mesh) {
+  landmarks::write_landmarks(out, r.landmarks, {{"detected_by", "facerig landmarks detect"}, {"model", model.filename().string()},
+                                                {"mesh", mesh.filename().string()}, {"confidence", confidences(r).second}});
+}
+
+landmarks::Landmarks SubjectDetector::operator()(const std::string& name, const fs::path& mesh_file, const Mesh& scan,
+                                                 const geometry::MeshQuery& q, const std::string& source) {
+  const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, q, model, {}, source);
+  const fs::path out = out_dir / (name + ".landmarks.json");
+  {
+    const std::lock_guard<std::mutex> g(lock);
+    fs::create_directories(out_dir);  // only once something is detected
+  }
+  write_detected(out, r, model_path, mesh_file);
+  const int low_i = confidences(r).first;
+  const std::lock_guard<std::mutex> g(lock);
+  report[name] = {{"file", out.string()}, {"fit_rms", r.fit_rms}, {"ms", r.ms},
+                  {"least_sure", landmarks::names()[std::size_t(low_i)]}, {"least_confidence", r.confidence[std::size_t(low_i)]}};
+  return r.landmarks;
+}
+
+}  // namespace facerig::app

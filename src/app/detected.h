@@ -1,0 +1,39 @@
+// Detected landmarks as the verbs keep them: written beside the output with their
+// confidences, to be looked at and mended (landmarks detect, build and transfer).
+#pragma once
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+
+#include "geometry/mesh_query.h"
+#include "landmarks/facerig48.h"
+#include "reconstruct/detect.h"
+#include "reconstruct/model.h"
+
+namespace facerig::app {
+
+/// The least sure point's index, and the confidences (rounded to 0.001) by point name, as a
+/// landmark file keeps them.
+std::pair<int, nlohmann::json> confidences(const reconstruct::DetectResult& r);
+
+/// Writes the detected points to `out` (facerig-48 JSON) with the model, the mesh and the
+/// confidences.
+void write_detected(const std::filesystem::path& out, const reconstruct::DetectResult& r,
+                    const std::filesystem::path& model, const std::filesystem::path& mesh);
+
+/// Detection for build: one model for every scan; each set of points is written to
+/// out_dir/NAME.landmarks.json (the folder made once something is detected). Thread-safe:
+/// captures are detected in parallel.
+struct SubjectDetector {
+  reconstruct::FaceModel model;
+  std::filesystem::path model_path, out_dir;
+  std::mutex lock;
+  nlohmann::json report = nlohmann::json::object();  // by capture name (sorted: tasks finish in any order)
+
+  landmarks::Landmarks operator()(const std::string& name, const std::filesystem::path& mesh_file, const Mesh& scan,
+                                  const geometry::MeshQuery& q, const std::string& source);
+};
+
+}  // namespace facerig::app
