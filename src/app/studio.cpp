@@ -10,6 +10,7 @@
 #include <thread>
 #include <algorithm>
 
+#include "app/output.h"
 #include "app/verbs.h"
 #include "core/error.h"
 #include "core/files.h"
@@ -197,13 +198,13 @@ int run_studio(const StudioArgs& a) {
     std::lock_guard lock(st.work);
     const std::string name = st.fresh("speak");
     s.out = st.root / "out" / name;
-    run_speak(s);
-    const json track = json::parse(read_file(st.root / "out" / (name + ".visemes.json")));
+    const Spoken spoken = speak_to_files(s);
+    print_written(spoken.written);
     send_json(r, {{"audio", Studio::url("out", name + ".wav")},
                   {"track", Studio::url("out", name + ".visemes.json")},
                   {"rig", Studio::url("out", name + ".glb")},
                   {"ref", "out/" + name + ".glb"},
-                  {"duration", track["duration"]}});
+                  {"duration", spoken.duration}});
   }));
 
   svr.Post("/api/caricature", guarded([&](const httplib::Request& q, httplib::Response& r) {

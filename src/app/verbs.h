@@ -122,6 +122,13 @@ struct SpeakArgs {
   bool video = false, quiet = false;
 };
 int run_speak(const SpeakArgs& args);
+/// What run_speak writes (OUT.wav, OUT.visemes.json, OUT.glb, OUT.mp4 with --video) and the
+/// speech's duration in seconds, without printing: for the studio.
+struct Spoken {
+  std::vector<std::filesystem::path> written;
+  double duration = 0;
+};
+Spoken speak_to_files(const SpeakArgs& args);
 
 struct ModelArgs {
   std::vector<std::filesystem::path> faces;

@@ -130,6 +130,7 @@ BuildResult rig_from_correspondence(const io::Subject& s, const std::vector<corr
     }
     // T maps the neutral onto the expression; its inverse brings the expression home.
     const auto fit = align::robust_procrustes(P0, c.result.mesh.V, prior, 0.002 * h);
+    b.motion[c.name] = fit.T;
     const align::RigidTransform home = fit.T.inverse();
     const Eigen::MatrixXd D = home.apply(c.result.mesh.V) - P0;
     b.rig.shapes.push_back({c.name, D});

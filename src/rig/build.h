@@ -2,8 +2,11 @@
 // of each expression to the neutral, displacements.
 #pragma once
 #include <functional>
+#include <map>
+#include <string>
 #include <nlohmann/json.hpp>
 
+#include "align/rigid.h"
 #include "correspond/correspond.h"
 #include "correspond/subject.h"
 #include "io/subject.h"
@@ -19,6 +22,9 @@ struct BuildOptions {
 struct BuildResult {
   Rig rig;
   nlohmann::ordered_json report;  // per capture: correspondence counts, motion removed, sizes, times
+  /// Per expression (by capture name): the head's motion T, neutral points to expression
+  /// points (x_k = R x_0 + t); its inverse brought the expression home.
+  std::map<std::string, align::RigidTransform> motion;
 };
 
 /// The vertices of a template-topology mesh that expressions move least: those nearest the

@@ -98,22 +98,19 @@ int run_demo(const DemoArgs& a) {
     const auto truth = nlohmann::json::parse(read_file(subject_dir / "gt" / "truth.json"));
     std::printf("   %-9s %12s %11s %15s %14s %14s\n", "shape", "motion (deg)", "true (deg)", "motion err (mm)",
                 "mean disp (mm)", "max disp (mm)");
-    for (const auto& [name, j] : b.report["captures"].items()) {
-      if (name == "neutral") continue;
-      const auto& m = j["motion_removed"];
-      const auto& tm = truth["captures"][name]["rigid_motion"];
-      align::RigidTransform found, real;
+    for (const auto& e : s.captures) {
+      if (e.name == "neutral") continue;
+      const align::RigidTransform& found = b.motion.at(e.name);
+      const auto& tm = truth["captures"][e.name]["rigid_motion"];
+      align::RigidTransform real;
       for (int r = 0; r < 3; ++r) {
-        found.t[r] = m["translation"][r].get<double>();
         real.t[r] = tm["translation"][r].get<double>();
-        for (int c = 0; c < 3; ++c) {
-          found.R(r, c) = m["rotation"][r][c].get<double>();
-          real.R(r, c) = tm["rotation"][r][c].get<double>();
-        }
+        for (int c = 0; c < 3; ++c) real.R(r, c) = tm["rotation"][r][c].get<double>();
       }
       const double err = (found.apply(b.rig.neutral.V) - real.apply(b.rig.neutral.V)).rowwise().norm().mean();
-      std::printf("   %-9s %12.2f %11.2f %15.2f %14.2f %14.2f\n", name.c_str(), m["rotation_deg"].get<double>(),
-                  real.rotation_degrees(), err, j["displacement"]["mean"].get<double>(), j["displacement"]["max"].get<double>());
+      const Eigen::VectorXd len = b.rig.find(e.name)->D.rowwise().norm();
+      std::printf("   %-9s %12.2f %11.2f %15.2f %14.2f %14.2f\n", e.name.c_str(), found.rotation_degrees(),
+                  real.rotation_degrees(), err, len.mean(), len.maxCoeff());
     }
     std::printf("   wrote %s (%.0f ms from the correspondence)\n", rig_path.string().c_str(), b.report["ms"].get<double>());
     std::printf("\n6. posed faces (P_0 + sum w_k M^k) and an animation of the weights\n");
