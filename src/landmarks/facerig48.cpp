@@ -38,6 +38,12 @@ double face_size(const Landmarks& l) {
   return (l.P.row(index_of("nose_bridge")) - l.P.row(index_of("chin"))).norm();
 }
 
+Landmarks template_landmarks(const Eigen::MatrixXd& V) {
+  Landmarks l;
+  l.P = V.topRows(kCount);
+  return l;
+}
+
 Eigen::Matrix3d face_axes(const Landmarks& l) {
   const Eigen::Vector3d x = (l[index_of("eye_outer_l")] - l[index_of("eye_outer_r")]).transpose().normalized();
   Eigen::Vector3d y = (l[index_of("nose_bridge")] - l[index_of("chin")]).transpose();

@@ -33,6 +33,10 @@ struct Landmarks {
 /// Face size h = |nose_bridge - chin| (iBUG 28 to 9), the unit of every tolerance.
 double face_size(const Landmarks& landmarks);
 
+/// The landmarks of a mesh in template topology: its first 48 vertices (vertex i is
+/// landmark i). V #V by 3, #V >= 48.
+Landmarks template_landmarks(const Eigen::MatrixXd& V);
+
 /// The face's frame from its landmarks (landmarks-48.md): rows x (eye_outer_r to eye_outer_l,
 /// the subject's left), y (chin to nose_bridge, made orthogonal to x), z = x cross y (out of
 /// the face); orthonormal.

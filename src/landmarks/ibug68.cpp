@@ -119,8 +119,8 @@ std::vector<int> fill_missing_ibug68(Ibug68& ibug, const Ibug68& reference,
 Conversion landmarks_from_ibug68(const Ibug68& ibug, const geometry::MeshQuery& scan,
                                  const std::string& source) {
   std::set<int> missing;
-  for (int n : {37, 46, 28, 9})
-    if (!ibug.points[n - 1]) missing.insert(n);
+  for (int n : {ibug::kEyeOuterR, ibug::kEyeOuterL, ibug::kNoseBridge, ibug::kChin})
+    if (!ibug.points[ibug::ibug_index(n)]) missing.insert(n);
   for (const Rule& r : rules())
     for (int n : r.ibug)
       if (!ibug.points[n - 1]) missing.insert(n);
@@ -129,8 +129,8 @@ Conversion landmarks_from_ibug68(const Ibug68& ibug, const geometry::MeshQuery& 
     for (int n : missing) list += (list.empty() ? "" : ", ") + std::to_string(n);
     throw Error(source + ": the facerig-48 rules need iBUG points the file lacks: " + list);
   }
-  auto P = [&](int n) { return *ibug.points[n - 1]; };
-  const Eigen::Vector3d R = P(37), L = P(46), N = P(28), C = P(9);
+  auto P = [&](int n) { return *ibug.points[ibug::ibug_index(n)]; };
+  const Eigen::Vector3d R = P(ibug::kEyeOuterR), L = P(ibug::kEyeOuterL), N = P(ibug::kNoseBridge), C = P(ibug::kChin);
   const double h = (N - C).norm();
   Eigen::Vector3d x = L - R;
   if (!(h > 0) || !(x.norm() > 0)) throw Error(source + ": degenerate iBUG points (eye corners or nose/chin coincide)");

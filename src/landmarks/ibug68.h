@@ -17,6 +17,22 @@ class MeshQuery;
 
 namespace facerig::landmarks {
 
+/// iBUG-68 points by name, numbered as 300-W and every file and doc number them (1-based: the
+/// one index base in facerig; ibug_index gives the 0-based array slot).
+namespace ibug {
+inline constexpr int kCount = 68;
+inline constexpr int kJawFirst = 1, kChin = 9, kJawLast = 17;  // the jaw line, right ear to left
+inline constexpr int kNoseBridge = 28, kNoseTip = 31;
+inline constexpr int kEyeOuterR = 37, kEyeOuterL = 46;  // the subject's right and left
+/// Whether point `number` is on the jaw line (an outline, marked by eye).
+constexpr bool on_jaw_line(int number) { return number >= kJawFirst && number <= kJawLast; }
+/// Whether point `number` moves along the jaw as the head turns: the outline below the ears
+/// on either side (1-6, 12-17), not the chin's fixed points (7-11).
+constexpr bool on_jaw_outline(int number) { return (number >= 1 && number <= 6) || (number >= 12 && number <= 17); }
+/// The 0-based slot of iBUG number `number` in 68-point arrays.
+constexpr std::size_t ibug_index(int number) { return std::size_t(number - 1); }
+}  // namespace ibug
+
 /// Up to 68 points; points[k] is iBUG number k + 1 (1-based in files and docs).
 struct Ibug68 {
   std::array<std::optional<Eigen::Vector3d>, 68> points;

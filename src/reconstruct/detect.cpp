@@ -18,6 +18,9 @@
 
 #include "core/error.h"
 #include "geometry/nearest_points.h"
+#include "geometry/normals.h"
+#include "geometry/topology.h"
+#include "landmarks/ibug68.h"
 #include "reconstruct/fit.h"
 
 namespace facerig::reconstruct {
@@ -30,27 +33,8 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// The edges in one triangle only, and their vertices: a mesh's outline and holes.
-struct Borders {
-  std::vector<std::uint8_t> edge;  // per face: bit i set when the edge opposite corner i is a border
-  std::vector<bool> vertex;        // per vertex
-};
-Borders find_borders(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
-  Borders b{std::vector<std::uint8_t>(std::size_t(F.rows()), 0), std::vector<bool>(std::size_t(n_vertices), false)};
-  std::unordered_map<std::uint64_t, int> count;
-  count.reserve(std::size_t(F.rows()) * 2);
-  auto key = [](int u, int v) { return (std::uint64_t(std::uint32_t(std::min(u, v))) << 32) | std::uint32_t(std::max(u, v)); };
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int i = 0; i < 3; ++i) ++count[key(F(f, (i + 1) % 3), F(f, (i + 2) % 3))];
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int i = 0; i < 3; ++i) {
-      const int u = F(f, (i + 1) % 3), v = F(f, (i + 2) % 3);
-      if (count[key(u, v)] != 1) continue;
-      b.edge[std::size_t(f)] |= std::uint8_t(1u << i);
-      b.vertex[std::size_t(u)] = b.vertex[std::size_t(v)] = true;
-    }
-  return b;
-}
+using geometry::Borders;
+using geometry::find_borders;
 
 // What the fit asks of the scan: closest points, its unit face normals, where it ends (its
 // outline and holes such as the eye sockets, nostrils and mouth, where a scanner records
@@ -72,32 +56,23 @@ struct ScanView {
   explicit ScanView(const geometry::MeshQuery& s) : surface(s) {
     const Eigen::MatrixXd& V = s.V();
     const Eigen::MatrixXi& F = s.F();
-    normal.resize(F.rows(), 3);
+    normal = geometry::face_normals(V, F);
     Borders borders = find_borders(F, V.rows());
     edge = std::move(borders.edge);
     border_vertex = std::move(borders.vertex);
     in_face.assign(std::size_t(V.rows()), false);
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-      const Eigen::Vector3d n = (b - a).cross(c - a);
-      normal.row(f) = n.norm() > 0 ? Eigen::RowVector3d(n.normalized().transpose()) : Eigen::RowVector3d::Zero();
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
       for (int i = 0; i < 3; ++i) in_face[std::size_t(F(f, i))] = true;
-    }
     for (Eigen::Index v = 0, n = 0; v < V.rows(); ++v)
       if (in_face[std::size_t(v)] && n++ % 3 == 0) used.push_back(v);
     Eigen::MatrixXd P(Eigen::Index(used.size()), 3);
     for (std::size_t i = 0; i < used.size(); ++i) P.row(Eigen::Index(i)) = V.row(used[i]);
     nearest = std::make_unique<geometry::NearestPoints>(P);
-    Eigen::MatrixXd vertex_normal = Eigen::MatrixXd::Zero(V.rows(), 3);
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-      const Eigen::RowVector3d n = (b - a).cross(c - a);  // twice the area times the normal
-      for (int i = 0; i < 3; ++i) vertex_normal.row(F(f, i)) += n;
-    }
+    const Eigen::MatrixXd vertex_normal = geometry::vertex_normals(V, F);  // unit; zero where unused
     for (std::size_t i = 0; i < used.size(); i += 5)
       if (!border_vertex[std::size_t(used[i])] && vertex_normal.row(used[i]).norm() > 0) sample.push_back(used[i]);
     sample_normal.resize(Eigen::Index(sample.size()), 3);
-    for (std::size_t i = 0; i < sample.size(); ++i) sample_normal.row(Eigen::Index(i)) = vertex_normal.row(sample[i]).normalized();
+    for (std::size_t i = 0; i < sample.size(); ++i) sample_normal.row(Eigen::Index(i)) = vertex_normal.row(sample[i]);
   }
   bool on_border(const geometry::SurfacePoint& sp) const {
     constexpr double eps = 1e-6;
@@ -402,8 +377,10 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   r.ms_phase[0] = since();
   const IbugLayout layout = completed(model.ibug68);
   const FaceFrame mf = face_frame(mean.V, mean.F, layout);
-  const Eigen::Vector3d nose_model = layout[30]->on(mean.V, mean.F).transpose();
-  const double h_model = (layout[27]->on(mean.V, mean.F) - layout[8]->on(mean.V, mean.F)).norm();
+  using landmarks::ibug::ibug_index;
+  const Eigen::Vector3d nose_model = layout[ibug_index(landmarks::ibug::kNoseTip)]->on(mean.V, mean.F).transpose();
+  const double h_model = (layout[ibug_index(landmarks::ibug::kNoseBridge)]->on(mean.V, mean.F) -
+                          layout[ibug_index(landmarks::ibug::kChin)]->on(mean.V, mean.F)).norm();
 
   // The scan's principal axes: the face is tallest along the first and flattest along the third
   // (of the vertices in a face: a scan may hold unused ones).

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "landmarks/ibug68.h"
 
 namespace facerig::reconstruct {
 
@@ -42,7 +43,7 @@ LinearPoint linear_vertex(const FaceModel& model, int K, int v) {
 }
 
 // iBUG 1-6 and 12-17 move along the jaw as the head turns (the outline, not a fixed point).
-bool is_marched(int ibug) { return (ibug >= 1 && ibug <= 6) || (ibug >= 12 && ibug <= 17); }
+bool is_marched(int number) { return landmarks::ibug::on_jaw_outline(number); }
 
 // Pixel Jacobian of the projection with respect to the camera-frame point.
 Eigen::Matrix<double, 2, 3> projection_jacobian(const Camera& cam, const Eigen::Vector3d& p) {
@@ -88,8 +89,9 @@ Eigen::MatrixXd model_shape(const FaceModel& model, const Eigen::VectorXd& c) {
 
 FaceFrame face_frame(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const IbugLayout& layout) {
   const IbugLayout full = completed(layout);
-  auto at = [&](int ibug) { return full[std::size_t(ibug - 1)]->on(V, F).transpose().eval(); };
-  const Eigen::Vector3d R = at(37), L = at(46), N = at(28), C = at(9);
+  auto at = [&](int number) { return full[landmarks::ibug::ibug_index(number)]->on(V, F).transpose().eval(); };
+  using namespace landmarks::ibug;
+  const Eigen::Vector3d R = at(kEyeOuterR), L = at(kEyeOuterL), N = at(kNoseBridge), C = at(kChin);
   FaceFrame f;
   const Eigen::Vector3d x = (L - R).normalized();
   const Eigen::Vector3d up = N - C;
@@ -106,7 +108,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   const auto t0 = std::chrono::steady_clock::now();
   const int K = o.max_modes < 0 ? int(model.modes.size()) : std::min<int>(o.max_modes, int(model.modes.size()));
   if (o.camera == Camera::Kind::perspective && !(o.focal > 0))
-    throw Error(source + ": a perspective camera needs the focal length in pixels (--focal)");
+    throw Error(source + ": a perspective camera needs its focal length in pixels (FitOptions::focal)");
   const IbugLayout layout = completed(model.ibug68);
   const Eigen::Index n = points.P.rows();
 
@@ -137,23 +139,25 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   // the line, from 0.25 h inside to 0.1 h outside), and its outward direction in the model.
   const Mesh& mean = model.mean;
   const FaceFrame frame = face_frame(mean.V, mean.F, layout);
-  auto layout_point = [&](int ibug) { return layout[std::size_t(ibug - 1)]->on(mean.V, mean.F).transpose().eval(); };
-  const double h = (layout_point(28) - layout_point(9)).norm();
+  auto layout_point = [&](int number) { return layout[landmarks::ibug::ibug_index(number)]->on(mean.V, mean.F).transpose().eval(); };
+  const double h = (layout_point(landmarks::ibug::kNoseBridge) - layout_point(landmarks::ibug::kChin)).norm();
   const Eigen::Matrix<double, 3, 2> xy = frame.axes.leftCols<2>();
   std::vector<LinearPoint> lp(static_cast<std::size_t>(n)), fixed(static_cast<std::size_t>(n));
   // Each band's vertices as linear functions of the coefficients, built once: marching then
   // costs a few hundred small products, not the whole face.
   std::vector<std::vector<std::pair<int, LinearPoint>>> candidates(static_cast<std::size_t>(n));
   std::vector<Eigen::Vector3d> outward(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
-  Eigen::Matrix2Xd jaw(2, 17);
-  for (int k = 1; k <= 17; ++k) jaw.col(k - 1) = xy.transpose() * (layout_point(k) - frame.origin);
-  const Eigen::Vector2d jaw_centre = (jaw.col(0) + jaw.col(16) + jaw.col(8)) / 3;
+  using landmarks::ibug::ibug_index, landmarks::ibug::kJawFirst, landmarks::ibug::kJawLast, landmarks::ibug::kChin;
+  Eigen::Matrix2Xd jaw(2, kJawLast);  // column ibug_index(k): jaw point k
+  for (int k = kJawFirst; k <= kJawLast; ++k) jaw.col(Eigen::Index(ibug_index(k))) = xy.transpose() * (layout_point(k) - frame.origin);
+  const Eigen::Vector2d jaw_centre =
+      (jaw.col(Eigen::Index(ibug_index(kJawFirst))) + jaw.col(Eigen::Index(ibug_index(kJawLast))) + jaw.col(Eigen::Index(ibug_index(kChin)))) / 3;
   for (Eigen::Index i = 0; i < n; ++i) {
     const int ib = r.ibug[std::size_t(i)];
-    fixed[std::size_t(i)] = lp[std::size_t(i)] = linear_point(model, K, *layout[std::size_t(ib - 1)]);
+    fixed[std::size_t(i)] = lp[std::size_t(i)] = linear_point(model, K, *layout[ibug_index(ib)]);
     if (!is_marched(ib)) continue;
-    const int k = ib - 1;
-    const Eigen::Vector2d tg = (jaw.col(std::min(k + 1, 16)) - jaw.col(std::max(k - 1, 0))).normalized();
+    const int k = int(ibug_index(ib));  // its jaw column; neighbours clamped to the jaw's ends
+    const Eigen::Vector2d tg = (jaw.col(std::min(k + 1, int(ibug_index(kJawLast)))) - jaw.col(std::max(k - 1, 0))).normalized();
     Eigen::Vector2d nrm(tg.y(), -tg.x());
     if (nrm.dot(jaw.col(k) - jaw_centre) < 0) nrm = -nrm;
     outward[std::size_t(i)] = xy * nrm;
@@ -205,7 +209,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   // Per-landmark weights: the jaw line is the least precise (an outline, marked by eye).
   Eigen::VectorXd weight(n);
   for (Eigen::Index i = 0; i < n; ++i)
-    weight[i] = 1 / (r.sigma_px * (r.ibug[std::size_t(i)] <= 17 ? o.contour_sigma_factor : 1.0));
+    weight[i] = 1 / (r.sigma_px * (landmarks::ibug::on_jaw_line(r.ibug[std::size_t(i)]) ? o.contour_sigma_factor : 1.0));
 
   auto residuals = [&](const Camera& cam, const Eigen::VectorXd& c, std::vector<LinearPoint>& pts) {
     Eigen::VectorXd res(2 * n + K);

@@ -14,24 +14,6 @@
 
 namespace facerig::rig {
 
-Eigen::VectorXd stable_region_weights(const Eigen::MatrixXd& V, double elsewhere) {
-  std::vector<int> stable;
-  // Over bone: nasal bridge, eye corners, temples, nose tip and the forehead (frontal bone).
-  // The forehead moves when brows rise, but adding it still lowered the motion error on
-  // sim-dev (1.08 to 1.01 mm mean over 18 scans, tools/eval-rig-sim-dev.sh); the robust
-  // weights drop what a raised brow drags along.
-  for (const char* l : {"nose_bridge", "eye_inner_r", "eye_inner_l", "eye_outer_r", "eye_outer_l", "temple_r",
-                        "temple_l", "nose_tip", "forehead_l", "forehead_c", "forehead_r"})
-    stable.push_back(landmarks::index_of(l));
-  Eigen::VectorXd w = Eigen::VectorXd::Constant(V.rows(), elsewhere);
-  for (Eigen::Index i = 0; i < V.rows(); ++i) {
-    Eigen::Index best = 0;
-    (V.topRows(48).rowwise() - V.row(i)).rowwise().squaredNorm().minCoeff(&best);
-    if (std::find(stable.begin(), stable.end(), int(best)) != stable.end()) w[i] = 1;
-  }
-  return w;
-}
-
 namespace {
 io::ReadOptions read_options(const io::CaptureEntry& e) {
   io::ReadOptions ro;
@@ -113,7 +95,7 @@ BuildResult rig_from_correspondence(const io::Subject& s, const std::vector<corr
   b.rig.neutral.units = s.units;
   const Eigen::MatrixXd& P0 = b.rig.neutral.V;
   const Eigen::VectorXd prior = stable_region_weights(P0);
-  double h = (P0.row(landmarks::index_of("nose_bridge")) - P0.row(landmarks::index_of("chin"))).norm();
+  const double h = landmarks::face_size(landmarks::template_landmarks(P0));
   b.report["subject"] = s.name;
   b.report["units"] = s.units;
   nlohmann::json sources = nlohmann::json::object();

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "align/rigid.h"
+#include "align/stable_region.h"
 #include "correspond/correspond.h"
 #include "correspond/subject.h"
 #include "io/subject.h"
@@ -27,9 +28,8 @@ struct BuildResult {
   std::map<std::string, align::RigidTransform> motion;
 };
 
-/// The vertices of a template-topology mesh that expressions move least: those nearest the
-/// nose bridge, eye corners, temples, nose tip and forehead (landmark vertices 0..47 give the regions).
-Eigen::VectorXd stable_region_weights(const Eigen::MatrixXd& V, double elsewhere = 0.02);
+/// The weights rigid alignment gives the vertices expressions move least (align/stable_region.h).
+using align::stable_region_weights;
 
 /// Corresponds every capture, then rig_from_correspondence.
 BuildResult build_rig(const io::Subject& subject, const BuildOptions& options = {},

@@ -18,13 +18,13 @@ double smoothstep(double e0, double e1, double x) {
 
 std::vector<MorphTarget> builtin_visemes(const Mesh& face) {
   const Eigen::MatrixXd& V = face.V;
-  if (V.rows() < 48) throw Error("visemes: the face is not in template topology (fewer than 48 vertices)");
+  if (V.rows() < landmarks::kCount) throw Error("visemes: the face is not in template topology (fewer than 48 vertices)");
   auto L = [&](const char* name) -> Eigen::Vector3d { return V.row(landmarks::index_of(name)).transpose(); };
   // The face's own frame: x to its left, y up, z out of the face.
   const Eigen::Vector3d cr = L("mouth_corner_r"), cl = L("mouth_corner_l");
   Eigen::Vector3d x = (cl - cr).normalized();
-  Eigen::Vector3d y = L("nose_bridge") - L("chin");
-  const double h = y.norm();
+  Eigen::Vector3d y = L("nose_bridge") - L("chin");  // up: not face_axes, whose x runs between the eyes
+  const double h = landmarks::face_size(landmarks::template_landmarks(V));
   y = (y - y.dot(x) * x).normalized();
   const Eigen::Vector3d z = x.cross(y);
   Eigen::Vector3d m = Eigen::Vector3d::Zero();

@@ -38,11 +38,11 @@ void validate_template(const Template& t, const std::string& source) {
   std::set<int> used;
   for (Eigen::Index f = 0; f < t.F.rows(); ++f)
     for (int c = 0; c < 3; ++c) {
-      if (t.F(f, c) < 0 || t.F(f, c) >= 48)
+      if (t.F(f, c) < 0 || t.F(f, c) >= kLandmarkVertices)
         throw Error(source + ": triangle " + std::to_string(f) + " uses vertex " + std::to_string(t.F(f, c)));
       used.insert(t.F(f, c));
     }
-  if (used.size() != 48) throw Error(source + ": only " + std::to_string(used.size()) + " of 48 vertices are used");
+  if (used.size() != std::size_t(kLandmarkVertices)) throw Error(source + ": only " + std::to_string(used.size()) + " of 48 vertices are used");
   // Directed edges: an interior edge appears once each way (consistent orientation),
   // a boundary edge once.
   std::map<std::pair<int, int>, int> directed;

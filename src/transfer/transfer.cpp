@@ -11,7 +11,7 @@
 #include "align/generalised_procrustes.h"
 #include "align/rigid.h"
 #include "core/error.h"
-#include "rig/build.h"
+#include "align/stable_region.h"
 
 namespace facerig::transfer {
 
@@ -120,7 +120,7 @@ TransferResult transfer_shapes(const rig::Rig& base, const Mesh& target, Method 
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
   if (solver.info() != Eigen::Success) throw Error("transfer: the deformation system cannot be factorised");
   const double factor_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_factor).count();
-  const Eigen::VectorXd w = rig::stable_region_weights(B);
+  const Eigen::VectorXd w = align::stable_region_weights(B);
   const double W = w.sum();
   for (const auto& sh : base.shapes) {
     const Eigen::MatrixXd Bk = B + sh.D;

@@ -1,0 +1,57 @@
+#include "geometry/topology.h"
+
+#include <algorithm>
+#include <unordered_map>
+
+namespace facerig::geometry {
+
+namespace {
+std::uint64_t edge_key(int u, int v) {
+  return (std::uint64_t(std::uint32_t(std::min(u, v))) << 32) | std::uint32_t(std::max(u, v));
+}
+
+std::unordered_map<std::uint64_t, int> edge_counts(const Eigen::MatrixXi& F) {
+  std::unordered_map<std::uint64_t, int> count;
+  count.reserve(std::size_t(F.rows()) * 2);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) ++count[edge_key(F(f, (i + 1) % 3), F(f, (i + 2) % 3))];
+  return count;
+}
+}  // namespace
+
+std::vector<std::vector<int>> vertex_rings(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
+  std::vector<std::vector<int>> ring(static_cast<std::size_t>(n_vertices));
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = F(f, c), b = F(f, (c + 1) % 3);
+      ring[std::size_t(a)].push_back(b);
+      ring[std::size_t(b)].push_back(a);
+    }
+  return ring;
+}
+
+Borders find_borders(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
+  Borders b{std::vector<std::uint8_t>(std::size_t(F.rows()), 0), std::vector<bool>(std::size_t(n_vertices), false)};
+  auto count = edge_counts(F);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int u = F(f, (i + 1) % 3), v = F(f, (i + 2) % 3);
+      if (count[edge_key(u, v)] != 1) continue;
+      b.edge[std::size_t(f)] |= std::uint8_t(1u << i);
+      b.vertex[std::size_t(u)] = b.vertex[std::size_t(v)] = true;
+    }
+  return b;
+}
+
+std::vector<std::array<int, 2>> border_edges(const Eigen::MatrixXi& F) {
+  auto count = edge_counts(F);
+  std::vector<std::array<int, 2>> edges;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int u = F(f, (i + 1) % 3), v = F(f, (i + 2) % 3);
+      if (count[edge_key(u, v)] == 1) edges.push_back({u, v});
+    }
+  return edges;
+}
+
+}  // namespace facerig::geometry
