@@ -32,10 +32,6 @@ pkg_check_modules(ESPEAK REQUIRED IMPORTED_TARGET espeak-ng)
 
 set(FACERIG_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-missing-field-initializers)
 
-# libfacerig: everything but the CLI front end.
-file(GLOB FACERIG_LIB_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_SOURCE_DIR}/src/*/*.cpp)
-list(FILTER FACERIG_LIB_SOURCES EXCLUDE REGEX "/src/app/")
 # The template data file is compiled in, so the CLI works from any folder.
 set(FACERIG_TEMPLATE_JSON ${CMAKE_SOURCE_DIR}/data/template/facerig48-template.json)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FACERIG_TEMPLATE_JSON})
@@ -53,14 +49,51 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FACERIG_IBUG68_
 file(READ ${FACERIG_IBUG68_JSON} FACERIG_IBUG68_TEXT)
 configure_file(${CMAKE_SOURCE_DIR}/cmake/ibug68_layout_data.h.in ${CMAKE_BINARY_DIR}/generated/ibug68_layout_data.h @ONLY)
 
-add_library(facerig STATIC ${FACERIG_LIB_SOURCES})
-target_include_directories(facerig PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_compile_options(facerig PRIVATE ${FACERIG_WARNINGS})
-target_link_libraries(facerig PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog
-  PRIVATE embree nanoflann::nanoflann TBB::tbb TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader_double PkgConfig::STB
-  PkgConfig::EPOXY PkgConfig::ESPEAK)
-set_target_properties(facerig PROPERTIES OUTPUT_NAME facerig POSITION_INDEPENDENT_CODE ON)
-target_compile_definitions(facerig PUBLIC FACERIG_VERSION="${PROJECT_VERSION}")
+# libfacerig: one static library per stage (src/<stage>/), each linking only the stages it
+# uses, in data-flow order (the README's layout table). Each stage is also linked on its own
+# as a shared library with --no-undefined (facerig_<stage>_linkcheck, built with `all`), so a
+# stage that calls into one it does not declare, a later one above all, is a link error.
+set(FACERIG_STAGES)
+function(facerig_stage name)
+  cmake_parse_arguments(S "" "" "STAGES;PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  add_library(facerig_${name} STATIC ${sources})
+  target_include_directories(facerig_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${CMAKE_BINARY_DIR}/generated)
+  target_compile_options(facerig_${name} PRIVATE ${FACERIG_WARNINGS})
+  target_compile_definitions(facerig_${name} PUBLIC FACERIG_VERSION="${PROJECT_VERSION}")
+  set_target_properties(facerig_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  list(TRANSFORM S_STAGES PREPEND facerig_)
+  target_link_libraries(facerig_${name} PUBLIC ${S_STAGES} Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog
+                        ${S_PUBLIC} PRIVATE ${S_PRIVATE})
+  if(NOT FACERIG_BUILD_FUZZ)  # the sanitizer runtimes are the executables' to link
+    add_library(facerig_${name}_linkcheck SHARED ${CMAKE_SOURCE_DIR}/cmake/linkcheck.cpp)
+    target_link_libraries(facerig_${name}_linkcheck PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,facerig_${name}>")
+    target_link_options(facerig_${name}_linkcheck PRIVATE -Wl,--no-undefined)
+  endif()
+  set(FACERIG_STAGES ${FACERIG_STAGES} ${name} PARENT_SCOPE)
+endfunction()
+
+facerig_stage(core PRIVATE PkgConfig::STB)
+facerig_stage(geometry STAGES core PRIVATE embree nanoflann::nanoflann)
+facerig_stage(landmarks STAGES core geometry)
+# io::Subject still carries a landmark detector callback and builds each capture's BVH: io
+# uses geometry and landmarks (issue 17 leaves that to the correspondence rewrite).
+facerig_stage(io STAGES core geometry landmarks PRIVATE TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader_double)
+facerig_stage(template STAGES core)
+facerig_stage(align STAGES core geometry landmarks template PRIVATE nanoflann::nanoflann)
+facerig_stage(correspond STAGES core io landmarks geometry template align PRIVATE TBB::tbb)
+facerig_stage(rig STAGES core io landmarks geometry align correspond)
+facerig_stage(transfer STAGES core align rig)
+facerig_stage(speech STAGES core io landmarks rig transfer PRIVATE PkgConfig::ESPEAK)
+facerig_stage(caricature STAGES core align)
+facerig_stage(reconstruct STAGES core io landmarks geometry align correspond rig caricature PRIVATE TBB::tbb)
+facerig_stage(render STAGES core io rig caricature PRIVATE PkgConfig::EPOXY PkgConfig::STB)
+facerig_stage(sample STAGES core geometry landmarks io)
+
+# The umbrella: every stage (tests, benchmarks and fuzzers link this).
+add_library(facerig INTERFACE)
+list(TRANSFORM FACERIG_STAGES PREPEND facerig_ OUTPUT_VARIABLE FACERIG_STAGE_TARGETS)
+target_link_libraries(facerig INTERFACE ${FACERIG_STAGE_TARGETS})
 
 # The studio's HTTP server (cpp-httplib: its pkg-config flags, or the ABI mismatches).
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

@@ -10,8 +10,10 @@ set(FACERIG_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno
 
 # The library is what is fuzzed: sanitizers plus libFuzzer's coverage. Whatever links it
 # (fuzzers, CLI, tests in this build folder) links the sanitizer runtimes.
-target_compile_options(facerig PRIVATE ${FACERIG_SANITIZE} -fsanitize=fuzzer-no-link)
-target_link_options(facerig INTERFACE ${FACERIG_SANITIZE})
+foreach(stage ${FACERIG_STAGES})
+  target_compile_options(facerig_${stage} PRIVATE ${FACERIG_SANITIZE} -fsanitize=fuzzer-no-link)
+  target_link_options(facerig_${stage} INTERFACE ${FACERIG_SANITIZE})
+endforeach()
 
 # The entry functions, compiled once for all targets.
 add_library(facerig_fuzz_entry OBJECT fuzz_entry.cpp)
