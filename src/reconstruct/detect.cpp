@@ -357,50 +357,61 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
   if (m.row.size() >= 50) st.rms = m.rms, st.score = m.score;
 }
 
-}  // namespace
-
-DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surface, const FaceModel& model,
-                              const DetectOptions& o, const std::string& source) {
-  const auto t0 = std::chrono::steady_clock::now();
-  DetectResult r;
-  // The shape modes, then the model's expressions (if any) as further modes: a scan may smile.
-  const int K_id = o.max_modes < 0 ? int(model.modes.size()) : std::min<int>(o.max_modes, int(model.modes.size()));
-  std::vector<const Eigen::MatrixXd*> modes;
-  for (int j = 0; j < K_id; ++j) modes.push_back(&model.modes[std::size_t(j)].D);
-  for (const auto& e : model.expressions) modes.push_back(&e.D);
-  const int K = int(modes.size());
-  double unit = (model.mean.units.empty() ? 1e-3 : metres_per_unit(model.mean.units)) /
-                (scan.units.empty() ? 1e-3 : metres_per_unit(scan.units));  // model units -> scan units
+// The model's reference points: its frame, nose tip and face size (iBUG 28 to 9), on the mean.
+struct ModelReference {
+  IbugLayout layout;  // completed: every iBUG point
+  FaceFrame frame;
+  Eigen::Vector3d nose_tip;
+  double h = 100;  // model units
+};
+ModelReference model_reference(const FaceModel& model) {
+  ModelReference m;
   const Mesh& mean = model.mean;
-  auto since = [t0] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
-  const ScanView view(surface);
-  r.ms_phase[0] = since();
-  const IbugLayout layout = completed(model.ibug68);
-  const FaceFrame mf = face_frame(mean.V, mean.F, layout);
+  m.layout = completed(model.ibug68);
+  m.frame = face_frame(mean.V, mean.F, m.layout);
   using landmarks::ibug::ibug_index;
-  const Eigen::Vector3d nose_model = layout[ibug_index(landmarks::ibug::kNoseTip)]->on(mean.V, mean.F).transpose();
-  const double h_model = (layout[ibug_index(landmarks::ibug::kNoseBridge)]->on(mean.V, mean.F) -
-                          layout[ibug_index(landmarks::ibug::kChin)]->on(mean.V, mean.F)).norm();
+  m.nose_tip = m.layout[ibug_index(landmarks::ibug::kNoseTip)]->on(mean.V, mean.F).transpose();
+  m.h = (m.layout[ibug_index(landmarks::ibug::kNoseBridge)]->on(mean.V, mean.F) -
+         m.layout[ibug_index(landmarks::ibug::kChin)]->on(mean.V, mean.F)).norm();
+  return m;
+}
 
-  // The scan's principal axes: the face is tallest along the first and flattest along the third
-  // (of the vertices in a face: a scan may hold unused ones).
-  Eigen::MatrixXd P_used(std::count(view.in_face.begin(), view.in_face.end(), true), 3);
+// The scan's principal axes: the face is tallest along the first and flattest along the third
+// (of the vertices in a face: a scan may hold unused ones).
+struct ScanAxes {
+  Eigen::MatrixXd P_used;  // the vertices in a face
+  Eigen::RowVector3d centre;
+  Eigen::Vector3d tall, wide, flat;
+  double spread = 0;  // the covariance's trace
+};
+ScanAxes scan_axes(const Mesh& scan, const ScanView& view) {
+  ScanAxes s;
+  s.P_used.resize(std::count(view.in_face.begin(), view.in_face.end(), true), 3);
   for (Eigen::Index v = 0, i = 0; v < scan.V.rows(); ++v)
-    if (view.in_face[std::size_t(v)]) P_used.row(i++) = scan.V.row(v);
-  const Eigen::RowVector3d centre = P_used.colwise().mean();
-  const Eigen::MatrixXd C = P_used.rowwise() - centre;
+    if (view.in_face[std::size_t(v)]) s.P_used.row(i++) = scan.V.row(v);
+  s.centre = s.P_used.colwise().mean();
+  const Eigen::MatrixXd C = s.P_used.rowwise() - s.centre;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C.transpose() * C / double(C.rows()));
-  const Eigen::Vector3d e_tall = eig.eigenvectors().col(2), e_wide = eig.eigenvectors().col(1), e_flat = eig.eigenvectors().col(0);
-  if (o.estimate_scale) {
-    // Units unknown: a first guess from the spread of the scan against the mean face's, which
-    // the coarse search refines (a scan may hold a whole head and shoulders).
-    const Eigen::MatrixXd Cm = mean.V.rowwise() - mean.V.colwise().mean();
-    unit = std::sqrt(eig.eigenvalues().sum() / ((Cm.transpose() * Cm).trace() / double(Cm.rows())));
-    if (!(unit > 0) || !std::isfinite(unit)) throw Error(source + ": the scan has no extent: its size cannot be estimated");
-  }
+  s.tall = eig.eigenvectors().col(2), s.wide = eig.eigenvectors().col(1), s.flat = eig.eigenvectors().col(0);
+  s.spread = eig.eigenvalues().sum();
+  return s;
+}
 
+// Units unknown: a first guess from the spread of the scan against the mean face's, which
+// the coarse search refines (a scan may hold a whole head and shoulders).
+double unit_from_spread(const ScanAxes& axes, const Mesh& mean, const std::string& source) {
+  const Eigen::MatrixXd Cm = mean.V.rowwise() - mean.V.colwise().mean();
+  const double unit = std::sqrt(axes.spread / ((Cm.transpose() * Cm).trace() / double(Cm.rows())));
+  if (!(unit > 0) || !std::isfinite(unit)) throw Error(source + ": the scan has no extent: its size cannot be estimated");
+  return unit;
+}
+
+// The model on every `step`-th template vertex (the shape modes, then the expressions), so a
+// fit round costs a fraction of the whole face.
+SampledModel sample_model(const Mesh& mean, const std::vector<const Eigen::MatrixXd*>& modes, int K_id, int step) {
+  const int K = int(modes.size());
   SampledModel sm;
-  for (int v = 0; v < mean.V.rows(); v += std::max(1, o.sample_step)) sm.ids.push_back(v);
+  for (int v = 0; v < mean.V.rows(); v += std::max(1, step)) sm.ids.push_back(v);
   sm.mean = rows_of(mean.V, sm.ids);
   sm.first_expression = K_id;
   const std::vector<bool> template_border = find_borders(mean.F, mean.V.rows()).vertex;
@@ -408,47 +419,55 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   sm.B.resize(3 * Eigen::Index(sm.ids.size()), K);
   for (int j = 0; j < K; ++j)
     for (std::size_t i = 0; i < sm.ids.size(); ++i) sm.B.block<3, 1>(3 * Eigen::Index(i), j) = modes[std::size_t(j)]->row(sm.ids[i]).transpose();
-  const SampledModel coarse_sm = sm.every(4);  // the coarse search and the short fits need far fewer points
-  const Eigen::MatrixXd& coarse_V = coarse_sm.mean;
+  return sm;
+}
 
-  // Coarse starts: "out of the face" is either way along the flattest axis, "up" either way
-  // along the tallest (or the widest, for scans wider than tall). Each start puts the model's
-  // nose tip on the scan point farthest out near the middle (or above or below it), then a
-  // few rounds of rigid ICP (at the size the units give, or each size tried) on the mean face
-  // against the scan's vertices.
+// Coarse starts: "out of the face" is either way along the flattest axis, "up" either way
+// along the tallest (or the widest, for scans wider than tall). Each start puts the model's
+// nose tip on the scan point farthest out near the middle (or above or below it), at the
+// size the units give (or each size tried).
+std::vector<FitState> coarse_starts(const ScanAxes& ax, const ModelReference& ref, double unit, bool estimate_scale, int K) {
   auto farthest_out = [&](const Eigen::Vector3d& n) {
     double best = -1e300;
-    Eigen::Vector3d tip = centre.transpose();
-    for (Eigen::Index i = 0; i < P_used.rows(); ++i) {
-      const Eigen::Vector3d p = P_used.row(i).transpose() - centre.transpose();
+    Eigen::Vector3d tip = ax.centre.transpose();
+    for (Eigen::Index i = 0; i < ax.P_used.rows(); ++i) {
+      const Eigen::Vector3d p = ax.P_used.row(i).transpose() - ax.centre.transpose();
       const double along = p.dot(n);
-      if ((p - along * n).norm() < 0.5 * h_model * unit && along > best) best = along, tip = P_used.row(i).transpose();
+      if ((p - along * n).norm() < 0.5 * ref.h * unit && along > best) best = along, tip = ax.P_used.row(i).transpose();
     }
     return tip;
   };
-  const Eigen::Vector3d tips[2] = {farthest_out(e_flat), farthest_out(-e_flat)};
+  const Eigen::Vector3d tips[2] = {farthest_out(ax.flat), farthest_out(-ax.flat)};
   std::vector<FitState> starts;
   for (int up_axis = 0; up_axis < 2; ++up_axis)
     for (int su : {1, -1})
       for (int sn : {1, -1}) {
-        const Eigen::Vector3d n = sn * e_flat, u = su * (up_axis == 0 ? e_tall : e_wide);
+        const Eigen::Vector3d n = sn * ax.flat, u = su * (up_axis == 0 ? ax.tall : ax.wide);
         Eigen::Matrix3d S;
         S.col(0) = u.cross(n);
         S.col(1) = u;
         S.col(2) = n;
         align::RigidTransform T;
-        T.R = S * mf.axes.transpose();
+        T.R = S * ref.frame.axes.transpose();
         const Eigen::Vector3d& tip = tips[sn > 0 ? 0 : 1];
         // The farthest-out point may be the chin or hair: also start 0.15 h and 0.3 h above
         // and below it. Without units, at seven sizes as well.
-        for (double size : o.estimate_scale ? std::vector<double>{1.25, 1.0, 0.8, 0.64, 0.5, 0.4, 0.32} : std::vector<double>{1.0}) {
+        for (double size : estimate_scale ? std::vector<double>{1.25, 1.0, 0.8, 0.64, 0.5, 0.4, 0.32} : std::vector<double>{1.0}) {
           T.scale = size * unit;
           for (double shift : {0.0, 0.15, -0.15, 0.3, -0.3}) {
-            T.t = tip + shift * h_model * T.scale * u - T.scale * (T.R * nose_model);
+            T.t = tip + shift * ref.h * T.scale * u - T.scale * (T.R * ref.nose_tip);
             starts.push_back({T, Eigen::VectorXd::Zero(K)});
           }
         }
       }
+  return starts;
+}
+
+// A few rounds of rigid ICP on the mean face against the scan's vertices for every start, then
+// more for the best dozen (independent: in parallel). The size stays: the units, or the size
+// tried (ICP with a free scale shrinks the face). Returns the starts ranked, best first.
+std::vector<std::size_t> coarse_search(std::vector<FitState>& starts, const ScanView& view, const Eigen::MatrixXd& coarse_V,
+                                       double h_model, double unit) {
   auto rigid_icp = [&](FitState& st, int rounds) {
     for (int it = 0; it < rounds; ++it) {
       const double s_now = st.T.scale;
@@ -458,12 +477,10 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
         return;
       }
       st.score = m.score / s_now * unit;  // in the units' terms, comparable across sizes
-      // The size stays: the units, or the size tried (ICP with a free scale shrinks the face).
       st.T = align::weighted_procrustes(s_now * rows_of(coarse_V, m.row), m.target, {}, false);
       st.T.scale = s_now;
     }
   };
-  // A few rounds for every start, then more for the best dozen (independent: in parallel).
   tbb::parallel_for(std::size_t(0), starts.size(), [&](std::size_t i) { rigid_icp(starts[i], 4); });
   auto score_of = [](const FitState& st) { return st.score; };
   {
@@ -471,70 +488,49 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
     rank.resize(std::min<std::size_t>(rank.size(), 12));
     tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) { rigid_icp(starts[rank[i]], 6); });
   }
-  r.ms_phase[1] = since();
-  const std::vector<std::size_t> order = ranked(starts, score_of);
-  if (starts[order[0]].score > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");
-  for (auto& st : starts) st.unit = st.T.scale;  // each start's size (the units', unless searched for)
+  return ranked(starts, score_of);
+}
 
-  // The best distinct starts, each also moved a little up and down the face (the mean face
-  // may sit too high or low on a face of other proportions), get a short joint fit.
+// The best distinct starts (apart in place, turn or size), each also moved a little up and
+// down the face (the mean face may sit too high or low on a face of other proportions): the
+// candidates for a short joint fit.
+std::vector<FitState> distinct_candidates(const std::vector<FitState>& starts, const std::vector<std::size_t>& order,
+                                          const ModelReference& ref, int wanted) {
   std::vector<FitState> candidates;
   for (std::size_t i : order) {
-    if (starts[i].score > 1e299 || candidates.size() >= std::size_t(5 * std::max(1, o.candidates))) break;
+    if (starts[i].score > 1e299 || candidates.size() >= std::size_t(5 * std::max(1, wanted))) break;
     bool distinct = true;
     for (const auto& c : candidates)
-      distinct = distinct && ((c.T.t - starts[i].T.t).norm() > 0.05 * h_model * c.unit || (c.T.R.transpose() * starts[i].T.R).trace() < 2.9 ||
+      distinct = distinct && ((c.T.t - starts[i].T.t).norm() > 0.05 * ref.h * c.unit || (c.T.R.transpose() * starts[i].T.R).trace() < 2.9 ||
                               std::abs(std::log(c.unit / starts[i].unit)) > 0.1);
     if (!distinct) continue;
-    const Eigen::Vector3d up = starts[i].T.R * mf.axes.col(1);
+    const Eigen::Vector3d up = starts[i].T.R * ref.frame.axes.col(1);
     for (double shift : {0.0, 0.06, -0.06, 0.12, -0.12}) {
       FitState c = starts[i];
-      c.T.t += shift * h_model * c.unit * up;
+      c.T.t += shift * ref.h * c.unit * up;
       candidates.push_back(c);
     }
   }
-  const double scale_sigma = o.estimate_scale ? 0.3 : 0.1;  // a size searched for on a grid is known more loosely
-  // Each candidate's fit works in the size it assumes; scores compare in model units.
-  const FitSettings settings{o.sigma_mm, h_model, scale_sigma};
-  auto model_score = [](const FitState& st) { return st.score / st.unit; };
-  tbb::parallel_for(std::size_t(0), candidates.size(), [&](std::size_t i) {
-    fit_joint(candidates[i], view, coarse_sm, o.candidate_iterations, 4, settings);
-  });
-  // The best few are fitted to the end (in parallel), and the closest fit wins.
-  std::vector<std::size_t> rank = ranked(candidates, model_score);
-  rank.resize(std::min<std::size_t>(rank.size(), std::size_t(std::max(1, o.finalists))));
-  r.ms_phase[2] = since();
-  std::vector<FitState> finals(rank.size());
-  tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) {
-    finals[i] = candidates[rank[i]];
-    fit_joint(finals[i], view, sm, o.iterations, 2, settings);
-  });
-  const auto best = std::min_element(finals.begin(), finals.end(),
-                                     [&](const FitState& a, const FitState& b) { return model_score(a) < model_score(b); });
-  r.start = int(rank[std::size_t(best - finals.begin())]);
-  FitState st = *best;
-  const align::RigidTransform T = st.T;
-  r.ms_phase[3] = since();
-  const Eigen::VectorXd& c = st.c;
-  r.fit_rms = st.rms;
-  Eigen::MatrixXd X = mean.V;
-  for (int j = 0; j < K; ++j) X += c[j] * *modes[std::size_t(j)];
-  r.pose = T;
-  r.coefficients = c;
-  r.fitted.V = T.apply(X);
-  r.fitted.F = mean.F;
-  r.fitted.units = scan.units;
+  return candidates;
+}
 
-  // The 48 points: template vertices 0..47 of the fitted model, moved by the model's local
-  // misfit (the mean offset to the scan of the fitted vertices within 0.05 h: a non-rigid
-  // touch the modes cannot give) and snapped to the scan. The confidence: how closely the
-  // fitted model lies on the scan within 0.08 h of each point, and how much of it the scan covers.
+// Each candidate's fit works in the size it assumes; scores compare in model units.
+double model_score(const FitState& st) { return st.score / st.unit; }
+
+// The points of the fitted model on the scan: template vertices 0..47 moved by the model's
+// local misfit (the mean offset to the scan of the fitted vertices within 0.05 h: a non-rigid
+// touch the modes cannot give) and snapped to the scan, with a confidence each (how closely
+// the fitted model lies on the scan within 0.08 h of the point, and how much of it the scan
+// covers); the model's iBUG-68 points snapped the same way.
+void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Mesh& mean, const ModelReference& ref) {
+  const align::RigidTransform& T = r.pose;
+  const double h_model = ref.h;
   const double h = h_model * T.scale;  // the face size on the scan
   // Snapped as the truth is defined (the closest scan point), but a point the scan does not
   // reach must not snap through the head to its far side: the closest among points not
   // behind it (probed from p moved out of the face).
-  const Eigen::Vector3d out_dir = T.R * mf.axes.col(2);
-  r.face_axes = T.R * mf.axes;
+  const Eigen::Vector3d out_dir = T.R * ref.frame.axes.col(2);
+  r.face_axes = T.R * ref.frame.axes;
   r.face_size = h;
   // A point that edges a hole (an eyelid over the eye socket, a lip over the mouth) snaps to
   // its own side of it: `side` (unit; zero for others) says which way that is, and the point
@@ -555,7 +551,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
       if (const auto sp = surface.closest_point(p)) snapped = sp->point;
     return snapped;
   };
-  const Eigen::Vector3d up_dir = T.R * mf.axes.col(1);
+  const Eigen::Vector3d up_dir = T.R * ref.frame.axes.col(1);
   auto side_of = [&](int k) -> Eigen::Vector3d {
     const std::string_view n = landmarks::names()[std::size_t(k)];
     if (n.starts_with("eye_upper") || n.starts_with("lip_upper_inner")) return up_dir;
@@ -563,9 +559,10 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
     return Eigen::Vector3d::Zero();
   };
   // The iBUG-68 points of the fitted model, snapped the same way (NaN where the model has none).
-  r.ibug68 = Eigen::MatrixXd::Constant(68, 3, std::numeric_limits<double>::quiet_NaN());
-  for (int i = 0; i < 68; ++i)
-    if (layout[std::size_t(i)]) r.ibug68.row(i) = snap(layout[std::size_t(i)]->on(r.fitted.V, r.fitted.F).transpose()).transpose();
+  r.ibug68 = Eigen::MatrixXd::Constant(landmarks::ibug::kCount, 3, std::numeric_limits<double>::quiet_NaN());
+  for (int i = 0; i < landmarks::ibug::kCount; ++i)
+    if (ref.layout[std::size_t(i)])
+      r.ibug68.row(i) = snap(ref.layout[std::size_t(i)]->on(r.fitted.V, r.fitted.F).transpose()).transpose();
   for (int k = 0; k < landmarks::kCount; ++k) {
     double ss = 0;
     int n = 0, missing = 0;
@@ -594,6 +591,70 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
     const double covered = double(n) / double(std::max(1, n + missing));
     r.confidence[std::size_t(k)] = covered * std::exp(-std::pow(rms / (0.01 * h), 2));
   }
+}
+
+}  // namespace
+
+// The phases, each a function above: the scan's edges and normals (ScanView), its principal
+// axes, the sampled model, the coarse starts and their rigid search, the distinct candidates'
+// short joint fits, the finalists' full fits, and the points placed on the scan.
+DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surface, const FaceModel& model,
+                              const DetectOptions& o, const std::string& source) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto since = [t0] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
+  DetectResult r;
+  // The shape modes, then the model's expressions (if any) as further modes: a scan may smile.
+  const int K_id = o.max_modes < 0 ? int(model.modes.size()) : std::min<int>(o.max_modes, int(model.modes.size()));
+  std::vector<const Eigen::MatrixXd*> modes;
+  for (int j = 0; j < K_id; ++j) modes.push_back(&model.modes[std::size_t(j)].D);
+  for (const auto& e : model.expressions) modes.push_back(&e.D);
+  const int K = int(modes.size());
+  double unit = (model.mean.units.empty() ? 1e-3 : metres_per_unit(model.mean.units)) /
+                (scan.units.empty() ? 1e-3 : metres_per_unit(scan.units));  // model units -> scan units
+  const Mesh& mean = model.mean;
+  const ScanView view(surface);
+  r.ms_phase[0] = since();
+  const ModelReference ref = model_reference(model);
+  const ScanAxes axes = scan_axes(scan, view);
+  if (o.estimate_scale) unit = unit_from_spread(axes, mean, source);
+  const SampledModel sm = sample_model(mean, modes, K_id, o.sample_step);
+  const SampledModel coarse_sm = sm.every(4);  // the coarse search and the short fits need far fewer points
+
+  std::vector<FitState> starts = coarse_starts(axes, ref, unit, o.estimate_scale, K);
+  const std::vector<std::size_t> order = coarse_search(starts, view, coarse_sm.mean, ref.h, unit);
+  r.ms_phase[1] = since();
+  if (starts[order[0]].score > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");
+  for (auto& st : starts) st.unit = st.T.scale;  // each start's size (the units', unless searched for)
+
+  std::vector<FitState> candidates = distinct_candidates(starts, order, ref, o.candidates);
+  const double scale_sigma = o.estimate_scale ? 0.3 : 0.1;  // a size searched for on a grid is known more loosely
+  const FitSettings settings{o.sigma_mm, ref.h, scale_sigma};
+  tbb::parallel_for(std::size_t(0), candidates.size(), [&](std::size_t i) {
+    fit_joint(candidates[i], view, coarse_sm, o.candidate_iterations, 4, settings);
+  });
+  // The best few are fitted to the end (in parallel), and the closest fit wins.
+  std::vector<std::size_t> rank = ranked(candidates, model_score);
+  rank.resize(std::min<std::size_t>(rank.size(), std::size_t(std::max(1, o.finalists))));
+  r.ms_phase[2] = since();
+  std::vector<FitState> finals(rank.size());
+  tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) {
+    finals[i] = candidates[rank[i]];
+    fit_joint(finals[i], view, sm, o.iterations, 2, settings);
+  });
+  const auto best = std::min_element(finals.begin(), finals.end(),
+                                     [&](const FitState& a, const FitState& b) { return model_score(a) < model_score(b); });
+  r.start = int(rank[std::size_t(best - finals.begin())]);
+  const FitState& st = *best;
+  r.ms_phase[3] = since();
+  r.fit_rms = st.rms;
+  Eigen::MatrixXd X = mean.V;
+  for (int j = 0; j < K; ++j) X += st.c[j] * *modes[std::size_t(j)];
+  r.pose = st.T;
+  r.coefficients = st.c;
+  r.fitted.V = st.T.apply(X);
+  r.fitted.F = mean.F;
+  r.fitted.units = scan.units;
+  place_points(r, surface, mean, ref);
   r.ms = since();
   return r;
 }
