@@ -27,17 +27,49 @@ Mesh read_mesh_in_units(const std::filesystem::path& path, const std::string& un
   return mesh;
 }
 
-rig::Rig read_face(const std::filesystem::path& path) {
+namespace {
+bool is_gltf(const std::filesystem::path& path) {
   const std::string ext = extension_of(path);
-  rig::Rig r;
-  if (ext == ".glb" || ext == ".gltf") {
-    r = rig::read_rig(path);
+  return ext == ".glb" || ext == ".gltf";
+}
+}  // namespace
+
+FaceFile read_face_file(const std::filesystem::path& path, const std::string& units) {
+  FaceFile out;
+  rig::Rig& r = out.face;
+  if (is_gltf(path)) {
+    rig::RigFile file = rig::read_rig_file(path);
+    r = std::move(file.rig);
+    out.animation = std::move(file.animation);
   } else {
     r.neutral = io::read_mesh(path);
     r.shapes = std::move(r.neutral.targets);
     r.neutral.targets.clear();
   }
-  return r;
+  apply_units(r.neutral, units);
+  return out;
+}
+
+rig::Rig read_face(const std::filesystem::path& path, const std::string& units) {
+  if (is_gltf(path)) {
+    rig::Rig r = rig::read_rig(path);
+    apply_units(r.neutral, units);
+    return r;
+  }
+  return std::move(read_face_file(path, units).face);
+}
+
+AverageFace read_average(const std::filesystem::path& path) {
+  AverageFace out;
+  if (is_gltf(path)) {
+    io::GltfFile file = io::read_gltf_file(path);
+    out.mesh = std::move(file.mesh);
+    out.facerig_extras = std::move(file.facerig_extras);
+  } else {
+    out.mesh = io::read_mesh(path);
+  }
+  apply_units(out.mesh);
+  return out;
 }
 
 reconstruct::FaceModel read_template_model(const std::filesystem::path& path) {
@@ -48,11 +80,11 @@ reconstruct::FaceModel read_template_model(const std::filesystem::path& path) {
   return model;
 }
 
-bool caricature_with_scale(const std::filesystem::path& average, const std::string& align) {
+bool caricature_with_scale(const AverageFace& average, const std::string& align) {
   if (align == "rigid") return false;
   if (align == "similarity") return true;
   if (!align.empty()) throw Error("--align must be rigid or similarity, not \"" + align + "\"");
-  const auto extras = io::read_gltf_facerig_extras(average);
+  const nlohmann::json& extras = average.facerig_extras;
   if (extras.contains("average") && extras["average"].contains("with_scale"))
     return extras["average"]["with_scale"].get<bool>();
   return true;

@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   cv->add_option("-o,--output", conv.out, "Mesh to write (.obj .ply .glb)")->required();
   cv->add_option("--gltf-mesh", conv.gltf_mesh, "glTF input: mesh or node name");
   cv->add_option("--morph-target", conv.morph_target, "glTF input: apply this morph target at weight 1");
-  cv->add_option("--units", conv.units, "Units of the input (mm cm dm m), recorded in GLB output");
+  cv->add_option("--units", conv.units, "Relabel the input's units (mm cm dm m; the numbers unchanged), recorded in the output; default: the file's, else mm");
   cv->add_option("--axes", conv.axes,
                  "Re-orient: the new x,y,z as signed old axes, a rotation, e.g. --axes=-y,-x,-z "
                  "(write it with '=' when it starts with '-')");
@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
   tr->add_flag("--detect-landmarks", tra.detect_landmarks, "--to is a raw scan without landmarks: find them automatically (needs --model)")->excludes(tr_lm);
   tr->add_option("--model", tra.model, "--detect-landmarks: the face model to fit (facerig model import / model build)");
   tr->add_option("--method", tra.method, "deformation (Sumner & Popovic), bbox (the paper's eqs. 4-6) or none (zero shapes, a baseline)")->capture_default_str();
-  tr->add_option("--units", tra.units, "Units of the --to mesh (mm cm dm m) when its file does not say; default: the base's");
+  tr->add_option("--units", tra.units, "Units of the --to mesh (mm cm dm m) when its file does not say; default: mm");
   tr->add_option("-o,--output", tra.out, "Rig to write (.glb)")->required();
   tr->add_option("--report", tra.report, "Write a JSON report (alignment, scales, times)");
   tr->add_flag("--quiet", tra.quiet, "No progress output");

@@ -2,6 +2,7 @@
 // the JSON report written beside them, and library errors rethrown naming the file.
 #pragma once
 #include <filesystem>
+#include <string>
 #include <nlohmann/json.hpp>
 #include <utility>
 #include <vector>
@@ -37,6 +38,17 @@ decltype(auto) naming_file(const std::filesystem::path& file, F&& f) {
     return std::forward<F>(f)();
   } catch (const Error& e) {
     throw file_error(file, e.what());
+  }
+}
+
+/// Runs `f`; a facerig::Error it throws comes back as "OPTION: problem", naming the command-line
+/// option whose value the library call refused (library errors do not know option names).
+template <class F>
+decltype(auto) naming_option(const std::string& option, F&& f) {
+  try {
+    return std::forward<F>(f)();
+  } catch (const Error& e) {
+    throw Error(option + ": " + e.what());
   }
 }
 

@@ -23,7 +23,7 @@ Eigen::MatrixXd caricature(const Mesh& face, const Mesh& average, const Caricatu
     std::vector<const MorphTarget*> pcs;
     for (const auto& t : average.targets)
       if (t.name.rfind("pc", 0) == 0) pcs.push_back(&t);
-    if (pcs.empty()) throw Error("caricature: the average has no principal components (pc1, pc2, ...) for --pca");
+    if (pcs.empty()) throw Error("caricature: the average has no principal components (pc1, pc2, ...) to exaggerate in");
     // Components are orthogonal directions of length s_i: coefficient = <d, D_i> / s_i^2.
     std::vector<double> s;
     for (const auto* t : pcs) s.push_back(std::sqrt((t->D * avg_mm).squaredNorm()));

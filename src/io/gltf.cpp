@@ -493,9 +493,13 @@ Mesh read_gltf(const fs::path& path, const ReadOptions& options) {
   return mesh_from_model(model, path.string(), options);
 }
 
-nlohmann::json read_gltf_facerig_extras(const fs::path& path) {
-  const std::string bytes = read_file(path);
-  const bool binary = extension_of(path) == ".glb" || bytes.substr(0, 4) == "glTF";
+namespace {
+bool is_binary(const fs::path& path, const std::string& bytes) {
+  return extension_of(path) == ".glb" || bytes.substr(0, 4) == "glTF";
+}
+
+// asset.extras.facerig of a glTF file's bytes ({} when absent), parsed from its JSON as written.
+nlohmann::json facerig_extras_of(const std::string& bytes, bool binary, const fs::path& path) {
   std::string_view json_text = bytes;
   if (binary) {
     check_glb_container(bytes, path.string());
@@ -510,10 +514,7 @@ nlohmann::json read_gltf_facerig_extras(const fs::path& path) {
   return nlohmann::json::object();
 }
 
-std::optional<MorphAnimation> read_gltf_animation(const fs::path& path) {
-  const std::string bytes = read_file(path);
-  const bool binary = extension_of(path) == ".glb" || bytes.substr(0, 4) == "glTF";
-  const tinygltf::Model model = load_model(bytes, path.string(), binary, path.parent_path().string(), false);
+std::optional<MorphAnimation> animation_of(const tinygltf::Model& model, const fs::path& path) {
   for (const auto& anim : model.animations)
     for (const auto& ch : anim.channels) {
       if (ch.target_path != "weights") continue;
@@ -541,6 +542,29 @@ std::optional<MorphAnimation> read_gltf_animation(const fs::path& path) {
       return a;
     }
   return std::nullopt;
+}
+}  // namespace
+
+nlohmann::json read_gltf_facerig_extras(const fs::path& path) {
+  const std::string bytes = read_file(path);
+  return facerig_extras_of(bytes, is_binary(path, bytes), path);
+}
+
+std::optional<MorphAnimation> read_gltf_animation(const fs::path& path) {
+  const std::string bytes = read_file(path);
+  const tinygltf::Model model = load_model(bytes, path.string(), is_binary(path, bytes), path.parent_path().string(), false);
+  return animation_of(model, path);
+}
+
+GltfFile read_gltf_file(const fs::path& path, const ReadOptions& options) {
+  const std::string bytes = read_file(path);
+  const bool binary = is_binary(path, bytes);
+  GltfFile file;
+  const tinygltf::Model model = load_model(bytes, path.string(), binary, path.parent_path().string(), options.load_texture);
+  file.mesh = mesh_from_model(model, path.string(), options);
+  file.facerig_extras = facerig_extras_of(bytes, binary, path);
+  file.animation = animation_of(model, path);
+  return file;
 }
 
 // ---------------------------------------------------------------- writing

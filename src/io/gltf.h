@@ -37,6 +37,16 @@ struct MorphAnimation {
 /// CUBICSPLINE samplers keep their values (tangents dropped).
 std::optional<MorphAnimation> read_gltf_animation(const std::filesystem::path& path);
 
+/// What facerig reads from a glTF file, the file read and parsed once: the mesh (as
+/// read_gltf), asset.extras.facerig ({} when absent) and the first morph-weight animation (as
+/// read_gltf_animation).
+struct GltfFile {
+  Mesh mesh;
+  nlohmann::json facerig_extras = nlohmann::json::object();
+  std::optional<MorphAnimation> animation;
+};
+GltfFile read_gltf_file(const std::filesystem::path& path, const ReadOptions& options = {});
+
 /// Encodes a mesh as GLB bytes: positions in metres (mesh.units, "m" when empty), normals,
 /// per-vertex UVs (seams split, with a _VERTEX_ID attribute so they merge back on read),
 /// colours, the texture embedded as PNG, one morph target per entry of mesh.targets.

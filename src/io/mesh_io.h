@@ -15,7 +15,9 @@ struct ReadOptions {
 };
 
 /// Reads .obj, .ply, .glb or .gltf. The result passed validate_mesh; vertex order is
-/// the file's. Throws facerig::Error naming the file and the problem.
+/// the file's; mesh.units as the file records them (GLB extras, facerig's "# units" OBJ and
+/// "comment units" PLY headers), "" where it does not. Throws facerig::Error naming the file
+/// and the problem.
 Mesh read_mesh(const std::filesystem::path& path, const ReadOptions& options = {});
 
 struct WriteOptions {

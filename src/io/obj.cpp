@@ -43,6 +43,32 @@ struct MemoryStream : std::streambuf {
   explicit MemoryStream(std::string& bytes) { setg(bytes.data(), bytes.data(), bytes.data() + bytes.size()); }
 };
 
+// The units facerig's writer records ("# units mm" among the comments that open the file);
+// "" when the file does not say. An unknown unit is an error naming the file.
+std::string obj_units(std::string_view bytes, const std::string& source) {
+  for (std::size_t at = 0; at < bytes.size();) {
+    std::size_t end = bytes.find_first_of("\r\n", at);
+    if (end == std::string_view::npos) end = bytes.size();
+    std::string_view line = bytes.substr(at, end - at);
+    at = end + 1;
+    while (!line.empty() && (line.front() == ' ' || line.front() == '\t')) line.remove_prefix(1);
+    if (line.empty()) continue;
+    if (line.front() != '#') break;  // the opening comments are over
+    constexpr std::string_view key = "# units ";
+    if (line.substr(0, key.size()) != key) continue;
+    std::string_view u = line.substr(key.size());
+    while (!u.empty() && (u.back() == ' ' || u.back() == '\t')) u.remove_suffix(1);
+    const std::string units(u);
+    try {
+      metres_per_unit(units);
+    } catch (const Error& e) {
+      throw Error(source + ": '# units " + units + "': " + e.what());
+    }
+    return units;
+  }
+  return {};
+}
+
 Mesh parse_obj_stream(std::istream& in, tinyobj::MaterialReader& materials,
                       const std::string& source, std::string* texture_name) {
   tinyobj::attrib_t attrib;
@@ -132,6 +158,7 @@ Mesh parse_obj(std::string_view text, const std::string& source) {
   std::string texture;
   Mesh mesh = parse_obj_stream(in, none, source, &texture);
   mesh.texture_name = texture;
+  mesh.units = obj_units(text, source);
   return mesh;
 }
 
@@ -146,6 +173,7 @@ Mesh read_obj(const fs::path& path, bool load_texture) {
   std::string texture;
   Mesh mesh = parse_obj_stream(in, materials, path.string(), &texture);
   mesh.texture_name = texture;
+  mesh.units = obj_units(bytes, path.string());
   if (load_texture && !texture.empty()) {
     const fs::path tex = path.parent_path() / texture;
     std::error_code ec;

@@ -1,4 +1,5 @@
-// Wavefront OBJ (tinyobjloader), with its MTL and diffuse texture.
+// Wavefront OBJ (tinyobjloader), with its MTL and diffuse texture; "# units mm" among the
+// opening comments records the units (facerig writes it, and reads it back).
 #pragma once
 #include <filesystem>
 #include <string>

@@ -141,7 +141,7 @@ Mesh parse_ply(std::string_view bytes, const std::string& source) {
   Format format = Format::ascii;
   bool have_format = false, have_end = false;
   std::vector<Element> elements;
-  std::string texture_name;
+  std::string texture_name, units;
   while (next_line(line)) {
     const auto w = split_words(line);
     if (w.empty()) continue;
@@ -155,6 +155,14 @@ Mesh parse_ply(std::string_view bytes, const std::string& source) {
         std::string_view rest = line.substr(at);
         while (!rest.empty() && std::isspace(static_cast<unsigned char>(rest.front()))) rest.remove_prefix(1);
         texture_name = std::string(rest);
+      }
+      if (w.size() == 3 && w[0] == "comment" && w[1] == "units") {  // facerig's writer records the units
+        units = std::string(w[2]);
+        try {
+          metres_per_unit(units);
+        } catch (const Error& e) {
+          throw Error(source + ": 'comment units " + units + "': " + e.what());
+        }
       }
       continue;
     }
@@ -312,6 +320,7 @@ Mesh parse_ply(std::string_view bytes, const std::string& source) {
           tri_uv[f](0) < 0 ? Eigen::RowVector3i::Constant(int(corner_uv.size())) : Eigen::RowVector3i(tri_uv[f].transpose());
   }
   mesh.texture_name = texture_name;
+  mesh.units = units;
   validate_mesh(mesh, source);
   return mesh;
 }

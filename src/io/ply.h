@@ -1,5 +1,6 @@
 // Stanford PLY: ASCII and binary (both byte orders), per-vertex s/t or u/v, per-corner
-// texcoord lists, vertex colours, "comment TextureFile NAME" for the texture.
+// texcoord lists, vertex colours, "comment TextureFile NAME" for the texture, "comment units
+// mm" for the units (facerig writes it, and reads it back).
 #pragma once
 #include <filesystem>
 #include <string>

@@ -14,20 +14,20 @@ std::vector<Key> parse_keys(const std::string& text) {
     Key k;
     const std::string_view time = trim(item.substr(0, colon == std::string_view::npos ? 0 : colon));
     if (colon == std::string_view::npos || !parse_number(time, k.time) || !std::isfinite(k.time))
-      throw Error("--keys: '" + std::string(item) + "' is not TIME:weights (e.g. 1.5:joy=1,surprise=0.2)");
+      throw Error("'" + std::string(item) + "' is not TIME:weights (e.g. 1.5:joy=1,surprise=0.2)");
     const std::string_view w = trim(item.substr(colon + 1));
     if (w != "neutral") k.weights = parse_weights(std::string(w));
     if (!keys.empty() && !(k.time > keys.back().time))
-      throw Error("--keys: key at " + std::string(time) + " s does not come after " +
+      throw Error("key at " + std::string(time) + " s does not come after " +
                   std::to_string(keys.back().time) + " s");
     keys.push_back(std::move(k));
   }
-  if (keys.empty()) throw Error("--keys: no keys");
+  if (keys.empty()) throw Error("no keys");
   return keys;
 }
 
 io::MorphAnimation animate(const Rig& rig, const std::vector<Key>& keys, double fps, Curve curve) {
-  if (!(fps > 0 && fps <= 1000)) throw Error("--fps must be in (0, 1000]");
+  if (!(fps > 0 && fps <= 1000)) throw Error("the frame rate must be in (0, 1000] frames per second");
   if (keys.empty()) throw Error("animation: no keys");
   const auto k = Eigen::Index(rig.shapes.size());
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(Eigen::Index(keys.size()), k);

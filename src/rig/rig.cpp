@@ -26,7 +26,7 @@ Weights parse_weights(const std::string& text) {
     const std::size_t eq = item.find('=');
     double v = 0;
     if (eq == std::string_view::npos || eq == 0 || !parse_number(item.substr(eq + 1), v) || !std::isfinite(v))
-      throw Error("--weights: '" + std::string(item) + "' is not shape=weight (e.g. joy=0.6)");
+      throw Error("'" + std::string(item) + "' is not shape=weight (e.g. joy=0.6)");
     w.emplace_back(std::string(item.substr(0, eq)), v);
   }
   return w;
@@ -56,14 +56,19 @@ void write_rig(const std::filesystem::path& path, const Rig& rig) {
   io::write_glb(path, m, extras);
 }
 
-Rig read_rig(const std::filesystem::path& path) {
-  Rig r;
-  r.neutral = io::read_gltf(path);
+RigFile read_rig_file(const std::filesystem::path& path) {
+  io::GltfFile file = io::read_gltf_file(path);
+  RigFile out;
+  Rig& r = out.rig;
+  r.neutral = std::move(file.mesh);
   r.shapes = std::move(r.neutral.targets);
   r.neutral.targets.clear();
-  const auto extras = io::read_gltf_facerig_extras(path);
-  if (extras.contains("rig")) r.metadata = extras["rig"];
-  return r;
+  if (file.facerig_extras.contains("rig")) r.metadata = file.facerig_extras["rig"];
+  out.facerig_extras = std::move(file.facerig_extras);
+  out.animation = std::move(file.animation);
+  return out;
 }
+
+Rig read_rig(const std::filesystem::path& path) { return read_rig_file(path).rig; }
 
 }  // namespace facerig::rig

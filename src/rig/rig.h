@@ -4,11 +4,13 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "core/mesh.h"
+#include "io/gltf.h"
 
 namespace facerig::rig {
 
@@ -38,5 +40,14 @@ void write_rig(const std::filesystem::path& path, const Rig& rig);
 
 /// Reads a rig GLB (any GLB with morph targets reads as one).
 Rig read_rig(const std::filesystem::path& path);
+
+/// A rig GLB with what else it holds, the file read and parsed once (info, render): its
+/// asset.extras.facerig ({} when absent) and the first morph-weight animation.
+struct RigFile {
+  Rig rig;
+  nlohmann::json facerig_extras = nlohmann::json::object();
+  std::optional<io::MorphAnimation> animation;
+};
+RigFile read_rig_file(const std::filesystem::path& path);
 
 }  // namespace facerig::rig

@@ -1,6 +1,7 @@
 // facerig average and caricature: the average face, and faces pushed from it or pulled to it.
 #include "app/verbs.h"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "app/inputs.h"
@@ -47,12 +48,15 @@ int run_average(const AverageArgs& a) {
 
 int run_caricature(const CaricatureArgs& a) {
   rig::Rig face = read_face(a.face);
-  const Mesh average = io::read_mesh(a.average);  // its morph targets are the pc* components
+  const AverageFace average = read_average(a.average);
   caricature::CaricatureOptions o;
   o.factor = a.factor;
   o.pca = a.pca;
-  o.with_scale = caricature_with_scale(a.average, a.align);
-  face.neutral.V = naming_file(a.face, [&] { return caricature::caricature(face.neutral, average, o); });
+  o.with_scale = caricature_with_scale(average, a.align);
+  if (a.pca && std::none_of(average.mesh.targets.begin(), average.mesh.targets.end(),
+                            [](const MorphTarget& t) { return t.name.rfind("pc", 0) == 0; }))
+    throw file_error(a.average, "has no principal components (pc1, pc2, ...) for --pca (make it with facerig average)");
+  face.neutral.V = naming_file(a.face, [&] { return caricature::caricature(face.neutral, average.mesh, o); });
   // A rig stays a rig: its shapes ride on the new neutral.
   const std::string ext = extension_of(a.out);
   if (ext == ".glb" && !face.shapes.empty()) {

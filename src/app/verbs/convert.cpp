@@ -4,6 +4,7 @@
 #include <cmath>
 #include <Eigen/LU>
 
+#include "app/inputs.h"
 #include "app/output.h"
 #include "core/error.h"
 #include "core/text.h"
@@ -53,11 +54,12 @@ int run_convert(const ConvertArgs& a) {
   io::ReadOptions ro;
   ro.gltf_mesh = a.gltf_mesh;
   ro.morph_target = a.morph_target;
+  check_units_option(a.units, "convert");
   Mesh mesh = io::read_mesh(a.in, ro);
-  if (!a.units.empty()) {
-    metres_per_unit(a.units);  // validates
-    mesh.units = a.units;
-  }
+  // convert's --units relabels: the numbers stay, the recorded units become these, even where
+  // the file recorded others (a GLB that claims metres for millimetres).
+  if (!a.units.empty()) mesh.units = a.units;
+  apply_units(mesh);
   if (!a.axes.empty()) {
     const Eigen::Matrix3d A = parse_axes(a.axes);
     mesh.V = mesh.V * A.transpose();

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "app/correspond_run.h"
+#include "app/inputs.h"
 #include "app/output.h"
 #include "app/progress.h"
 #include "core/error.h"
@@ -53,7 +54,7 @@ int run_correspond(const CorrespondArgs& a) {
   if (a.scan.empty()) throw Error("correspond: give a SCAN (with --landmarks) or --subject DIR");
   if (a.landmarks.empty()) throw Error("correspond: " + a.scan.string() + ": --landmarks LM.json is required");
   auto t = Clock::now();
-  const Mesh scan = io::read_mesh(a.scan);
+  const Mesh scan = read_mesh_in_units(a.scan);
   const landmarks::Landmarks lm = landmarks::read_landmarks(a.landmarks);
   const double read_ms = ms(t);
   Corresponded c = correspond_one(scan, lm, a.steps, a.scan.string() + " with " + a.landmarks.string(), a.out);

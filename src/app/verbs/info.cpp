@@ -62,7 +62,8 @@ int run_info(const InfoArgs& a) {
   } else if (ext == ".glb" || ext == ".gltf") {
     // A glTF: the mesh, each morph target's size, then what facerig recorded (rig metadata,
     // animation; nothing for other tools' files).
-    const rig::Rig r = rig::read_rig(a.path);
+    const rig::RigFile file = rig::read_rig_file(a.path);
+    const rig::Rig& r = file.rig;
     Mesh m = r.neutral;
     m.targets = r.shapes;
     j = mesh_info(m);
@@ -72,8 +73,7 @@ int run_info(const InfoArgs& a) {
       shapes[sh.name] = {{"mean_displacement", len.mean()}, {"max_displacement", len.maxCoeff()}};
     }
     if (!r.shapes.empty()) j["shapes"] = shapes;
-    const nlohmann::json extras = io::read_gltf_facerig_extras(a.path);
-    for (const auto& [k, v] : extras.items())
+    for (const auto& [k, v] : file.facerig_extras.items())
       if (k != "units") j["facerig"][k] = v;
   } else {
     j = mesh_info(io::read_mesh(a.path));

@@ -68,7 +68,10 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
   Mesh scan = io::read_mesh(a.scan, {.load_texture = a.use_texture});
   if (a.use_texture && (scan.texture.empty() || !scan.has_uv()))
     throw file_error(a.scan, "has no registered texture (texture coordinates and an image) for --use-texture");
-  if (scan.units.empty() || a.units == "auto") scan.units = a.units;  // auto overrides: a GLB says metres whatever it holds
+  if (a.units == "auto")
+    scan.units = a.units;  // auto overrides: a GLB says metres whatever it holds
+  else
+    apply_units(scan, a.units);
   const reconstruct::FaceModel model = read_template_model(a.model);
   const geometry::MeshQuery q(scan.V, scan.F);
   reconstruct::DetectOptions o;

@@ -77,9 +77,10 @@ int run_render(const RenderArgs& a) {
   if (!a.video.empty() && !a.weights.empty()) throw Error("render: --weights poses a picture; a video follows the animation");
   if (!a.landmarks.empty() && modes > 0) throw Error("render: --landmarks draws on a picture, not on a sheet or video");
   if (!a.compare.empty() && a.landmarks.empty()) throw Error("render: --compare needs --landmarks, the set it is compared with");
-  const rig::Rig r = read_face(a.in);
+  const FaceFile file = read_face_file(a.in);
+  const rig::Rig& r = file.face;
   if (!a.video.empty()) {
-    const auto anim = io::read_gltf_animation(a.in);
+    const auto& anim = file.animation;
     if (!anim) throw file_error(a.in, "has no animation of morph weights (make one with facerig animate)");
     render::VideoOptions vo;
     if (!a.size.empty()) std::tie(vo.width, vo.height) = render::parse_size(a.size);
@@ -105,8 +106,9 @@ int run_render(const RenderArgs& a) {
       if (!parse_number(f, v)) throw Error("--factors \"" + a.factors + "\": '" + std::string(f) + "' is not a number");
       factors.push_back(v);
     }
-    const Mesh average = io::read_mesh(a.average);
-    const bool with_scale = caricature_with_scale(a.average, "");
+    const AverageFace average_face = read_average(a.average);
+    const Mesh& average = average_face.mesh;
+    const bool with_scale = caricature_with_scale(average_face, "");
     im = naming_file(a.in, [&] { return render::caricature_sheet(r.neutral, average, factors, with_scale, a.pca, so); });
   } else if (!a.sheet.empty()) {
     render::SheetOptions so;
@@ -118,7 +120,10 @@ int run_render(const RenderArgs& a) {
   } else {
     auto [w, h] = a.size.empty() ? std::pair{640, 480} : render::parse_size(a.size);
     Eigen::MatrixXd V = r.neutral.V;
-    if (!a.weights.empty()) V = naming_file(a.in, [&] { return rig::pose(r, rig::parse_weights(a.weights)); });
+    if (!a.weights.empty()) {
+      const rig::Weights w = naming_option("--weights", [&] { return rig::parse_weights(a.weights); });
+      V = naming_file(a.in, [&] { return rig::pose(r, w); });
+    }
     render::Renderer ren(w, h);
     if (a.landmarks.empty()) {
       ren.set_mesh(r.neutral);

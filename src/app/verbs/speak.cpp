@@ -37,7 +37,7 @@ Spoken speak_to_files(const SpeakArgs& a) {
   o.language = a.lang;
   o.fps = a.fps;
   o.seed = a.seed;
-  for (const auto& [name, w] : rig::parse_weights(a.expression.empty() ? "" : a.expression)) {
+  for (const auto& [name, w] : naming_option("--expression", [&] { return rig::parse_weights(a.expression); })) {
     if (!r.find(name)) throw file_error(a.rig, "has no shape \"" + name + "\" for --expression");
     o.expression[name] = w;
   }

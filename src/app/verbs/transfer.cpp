@@ -35,17 +35,16 @@ int run_transfer(const TransferArgs& a) {
   fs::path detected_file;
   if (a.landmarks.empty() && !a.detect_landmarks) {
     // Already in template topology: a rig, or a mesh from correspond / reconstruct.
-    target = read_face(a.to);
+    target = read_face(a.to, a.units);
     if (target.neutral.V.rows() != base.neutral.V.rows() || target.neutral.F != base.neutral.F)
       throw file_error(a.to, "is not in template topology (" + std::to_string(target.neutral.V.rows()) +
                                  " vertices); give the scan's landmarks with --landmarks to put it into correspondence");
     report["target"] = "template topology as given";
   } else {
-    Mesh scan = io::read_mesh(a.to);
+    Mesh scan = read_mesh_in_units(a.to, a.units);
     landmarks::Landmarks lm;
     std::unique_ptr<geometry::MeshQuery> q;  // detection's BVH, reused by the correspondence
     if (a.detect_landmarks) {
-      if (scan.units.empty()) scan.units = !a.units.empty() ? a.units : base.neutral.units;
       q = std::make_unique<geometry::MeshQuery>(scan.V, scan.F);
       const reconstruct::DetectResult r = reconstruct::detect_landmarks(scan, *q, read_template_model(a.model), {}, a.to.string());
       const fs::path lm_out = a.out.parent_path() / (a.out.stem().string() + ".landmarks.json");
@@ -63,8 +62,6 @@ int run_transfer(const TransferArgs& a) {
     report["target"] = "corresponded from the scan";
     report["correspondence"] = correspond_report(c);
   }
-  if (!a.units.empty()) target.neutral.units = a.units;
-  if (target.neutral.units.empty()) target.neutral.units = base.neutral.units;
   transfer::TransferResult t = naming_file(a.to, [&] { return transfer::transfer_shapes(base, target.neutral, method); });
   // A rig keeps its own shapes and gains the base's others.
   int kept = 0;
