@@ -21,6 +21,10 @@ out = {"name": "ibug68-on-template", "version": 1,
        "about": "points[\"k\"] is iBUG-68 point k (1-based): a triangle of the 9648-vertex template "
                 "(faces numbered as the four subdivision steps llLL give them) and the weights of its "
                 "corners. Located from ICT-FaceKit's 68 landmark vertices by tools/make-ibug68-layout.sh.",
+       "contour": {"about": "iBUG points of the jaw outline that move along the jaw as the head turns (landmark "
+                            "marching in the photo fit; the chin's points 7-11 stay fixed), right side then left, "
+                            "as eos keeps its contour landmarks in its landmark mapping file",
+                   "right": [1, 2, 3, 4, 5, 6], "left": [12, 13, 14, 15, 16, 17]},
        "points": pts}
 with open(sys.argv[2], 'w') as f:
     f.write('{\n')

@@ -45,8 +45,14 @@ Landmarks template_landmarks(const Eigen::MatrixXd& V) {
 }
 
 Eigen::Matrix3d face_axes(const Landmarks& l) {
-  const Eigen::Vector3d x = (l[index_of("eye_outer_l")] - l[index_of("eye_outer_r")]).transpose().normalized();
-  Eigen::Vector3d y = (l[index_of("nose_bridge")] - l[index_of("chin")]).transpose();
+  return face_axes(l[index_of("eye_outer_r")].transpose(), l[index_of("eye_outer_l")].transpose(),
+                   l[index_of("nose_bridge")].transpose(), l[index_of("chin")].transpose());
+}
+
+Eigen::Matrix3d face_axes(const Eigen::Vector3d& eye_outer_r, const Eigen::Vector3d& eye_outer_l,
+                          const Eigen::Vector3d& nose_bridge, const Eigen::Vector3d& chin) {
+  const Eigen::Vector3d x = (eye_outer_l - eye_outer_r).normalized();
+  Eigen::Vector3d y = nose_bridge - chin;
   y = (y - y.dot(x) * x).normalized();
   Eigen::Matrix3d R;
   R.row(0) = x.transpose();

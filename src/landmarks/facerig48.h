@@ -42,6 +42,11 @@ Landmarks template_landmarks(const Eigen::MatrixXd& V);
 /// the face); orthonormal.
 Eigen::Matrix3d face_axes(const Landmarks& landmarks);
 
+/// The same frame from its four points (iBUG 37, 46, 28 and 9): the one construction of the
+/// face frame, for the 48 points, iBUG-68 points and a face model's layout alike.
+Eigen::Matrix3d face_axes(const Eigen::Vector3d& eye_outer_r, const Eigen::Vector3d& eye_outer_l,
+                          const Eigen::Vector3d& nose_bridge, const Eigen::Vector3d& chin);
+
 /// Parses a landmark file's text. A missing, repeated or unknown name, a point that is
 /// not 3 finite numbers, or another convention is refused naming the point.
 Landmarks parse_landmarks(std::string_view json_text, const std::string& source);

@@ -135,10 +135,10 @@ Conversion landmarks_from_ibug68(const Ibug68& ibug, const geometry::MeshQuery& 
   Eigen::Vector3d x = L - R;
   if (!(h > 0) || !(x.norm() > 0)) throw Error(source + ": degenerate iBUG points (eye corners or nose/chin coincide)");
   x.normalize();
-  Eigen::Vector3d y = (N - C) - (N - C).dot(x) * x;
-  if (!(y.norm() > 1e-9 * h)) throw Error(source + ": degenerate iBUG points (chin-nose line along the eyes)");
-  y.normalize();
-  const Eigen::Vector3d z = x.cross(y);
+  if (!(((N - C) - (N - C).dot(x) * x).norm() > 1e-9 * h))
+    throw Error(source + ": degenerate iBUG points (chin-nose line along the eyes)");
+  const Eigen::Matrix3d axes = face_axes(R, L, N, C);  // rows: left, up, out
+  const Eigen::Vector3d y = axes.row(1).transpose(), z = axes.row(2).transpose();
 
   Conversion out;
   const auto& rs = rules();

@@ -26,9 +26,6 @@ inline constexpr int kNoseBridge = 28, kNoseTip = 31;
 inline constexpr int kEyeOuterR = 37, kEyeOuterL = 46;  // the subject's right and left
 /// Whether point `number` is on the jaw line (an outline, marked by eye).
 constexpr bool on_jaw_line(int number) { return number >= kJawFirst && number <= kJawLast; }
-/// Whether point `number` moves along the jaw as the head turns: the outline below the ears
-/// on either side (1-6, 12-17), not the chin's fixed points (7-11).
-constexpr bool on_jaw_outline(int number) { return (number >= 1 && number <= 6) || (number >= 12 && number <= 17); }
 /// The 0-based slot of iBUG number `number` in 68-point arrays.
 constexpr std::size_t ibug_index(int number) { return std::size_t(number - 1); }
 }  // namespace ibug

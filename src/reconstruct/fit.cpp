@@ -42,8 +42,9 @@ LinearPoint linear_vertex(const FaceModel& model, int K, int v) {
   return lp;
 }
 
-// iBUG 1-6 and 12-17 move along the jaw as the head turns (the outline, not a fixed point).
-bool is_marched(int number) { return landmarks::ibug::on_jaw_outline(number); }
+// The jaw outline's points move along the jaw as the head turns (data/template/ibug68.json's
+// "contour": 1-6 and 12-17, not the chin's fixed points).
+bool is_marched(int number) { return template_contour().contains(number); }
 
 // Pixel Jacobian of the projection with respect to the camera-frame point.
 Eigen::Matrix<double, 2, 3> projection_jacobian(const Camera& cam, const Eigen::Vector3d& p) {
@@ -93,12 +94,7 @@ FaceFrame face_frame(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const I
   using namespace landmarks::ibug;
   const Eigen::Vector3d R = at(kEyeOuterR), L = at(kEyeOuterL), N = at(kNoseBridge), C = at(kChin);
   FaceFrame f;
-  const Eigen::Vector3d x = (L - R).normalized();
-  const Eigen::Vector3d up = N - C;
-  const Eigen::Vector3d y = (up - up.dot(x) * x).normalized();
-  f.axes.col(0) = x;
-  f.axes.col(1) = y;
-  f.axes.col(2) = x.cross(y);
+  f.axes = landmarks::face_axes(R, L, N, C).transpose();  // columns: left, up, out
   f.origin = (R + L) / 2;
   return f;
 }

@@ -1,5 +1,6 @@
 #include "reconstruct/ibug_layout.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -19,6 +20,26 @@ const IbugLayout& template_ibug68() {
     return ibug68_from_json(j.at("points"), "data/template/ibug68.json");
   }();
   return layout;
+}
+
+bool IbugContour::contains(int number) const {
+  return std::find(right.begin(), right.end(), number) != right.end() ||
+         std::find(left.begin(), left.end(), number) != left.end();
+}
+
+const IbugContour& template_contour() {
+  static const IbugContour contour = [] {
+    const auto j = nlohmann::json::parse(kIbug68LayoutJson).at("contour");
+    IbugContour c;
+    for (const char* side : {"right", "left"})
+      for (const auto& n : j.at(side)) {
+        const int k = n.get<int>();
+        if (k < 1 || k > 68) throw Error("data/template/ibug68.json: contour point " + std::to_string(k) + " is not an iBUG number");
+        (std::string(side) == "right" ? c.right : c.left).push_back(k);
+      }
+    return c;
+  }();
+  return contour;
 }
 
 IbugLayout locate_ibug68(const geometry::MeshQuery& template_surface, const Eigen::MatrixX3d& source_points) {

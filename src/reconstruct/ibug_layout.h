@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "geometry/mesh_query.h"
 
@@ -26,6 +27,15 @@ using IbugLayout = std::array<std::optional<TemplatePoint>, 68>;
 /// The layout shipped with facerig (data/template/ibug68.json, compiled in): ICT-FaceKit's
 /// 68 landmark vertices located on its template correspondence (tools/make-ibug68-layout.sh).
 const IbugLayout& template_ibug68();
+
+/// The jaw-outline points that move along the jaw as the head turns (landmark marching), iBUG
+/// numbers: data/template/ibug68.json's "contour" (compiled in), right side then left.
+struct IbugContour {
+  std::vector<int> right, left;
+  /// Whether iBUG point `number` is one of them.
+  bool contains(int number) const;
+};
+const IbugContour& template_contour();
 
 /// `source_points[k]` (68 rows; NaN rows are skipped) located on `template_surface`, the
 /// template corresponded onto the same source (so in the source's frame).
