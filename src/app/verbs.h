@@ -1,4 +1,5 @@
-// The CLI verbs, one function each, over plain option structs (main.cpp parses them).
+// The CLI verbs, one function each (src/app/verbs/<verb>.cpp), over plain option structs
+// (main.cpp parses them). Each validates, calls the library, writes and prints.
 #pragma once
 #include <filesystem>
 #include <string>
@@ -123,6 +124,13 @@ struct SpeakArgs {
   bool video = false, quiet = false;
 };
 int run_speak(const SpeakArgs& args);
+/// What run_speak writes (OUT.wav, OUT.visemes.json, OUT.glb, OUT.mp4 with --video) and the
+/// speech's duration in seconds, without printing: for the studio.
+struct Spoken {
+  std::vector<std::filesystem::path> written;
+  double duration = 0;
+};
+Spoken speak_to_files(const SpeakArgs& args);
 
 struct ModelArgs {
   std::vector<std::filesystem::path> faces;

@@ -10,10 +10,11 @@
 #include <cmath>
 #include <limits>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "core/error.h"
 #include "geometry/mesh_query.h"
+#include "geometry/normals.h"
+#include "geometry/topology.h"
 #include "template/subdivide.h"
 #include "template/template.h"
 
@@ -24,25 +25,19 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// Edges used by one triangle only: holes and the edge of what the scanner saw.
-std::vector<std::array<int, 2>> boundary_edges(const Eigen::MatrixXi& F) {
-  std::unordered_map<std::uint64_t, int> count;
-  count.reserve(std::size_t(F.rows()) * 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) {
-      const int a = F(f, c), b = F(f, (c + 1) % 3);
-      ++count[(std::uint64_t(std::max(a, b)) << 32) | std::uint64_t(std::min(a, b))];
-    }
-  std::vector<std::array<int, 2>> edges;
-  for (const auto& [key, n] : count)
-    if (n == 1) edges.push_back({int(key >> 32), int(key & 0xffffffffu)});
-  return edges;
+// Each vertex's neighbours, each once (the uniform Laplacian weighs every neighbour alike).
+std::vector<std::vector<int>> unique_rings(const Eigen::MatrixXi& F, Eigen::Index n) {
+  std::vector<std::vector<int>> rings = geometry::vertex_rings(F, n);
+  for (auto& r : rings) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+  }
+  return rings;
 }
 
 // Triangles that touch the border: a closest point there is the last point seen, not the skin's.
 std::vector<bool> border_faces(const Eigen::MatrixXi& F, Eigen::Index vertex_count) {
-  std::vector<bool> border_vertex(static_cast<std::size_t>(vertex_count), false);
-  for (const auto& [a, b] : boundary_edges(F)) border_vertex[std::size_t(a)] = border_vertex[std::size_t(b)] = true;
+  const std::vector<bool> border_vertex = geometry::find_borders(F, vertex_count).vertex;
   std::vector<bool> out(static_cast<std::size_t>(F.rows()), false);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     out[std::size_t(f)] = border_vertex[std::size_t(F(f, 0))] || border_vertex[std::size_t(F(f, 1))] ||
@@ -53,13 +48,7 @@ std::vector<bool> border_faces(const Eigen::MatrixXi& F, Eigen::Index vertex_cou
 // Unit face normals of a scan, #F by 3, turned to face the way the landmarks' face looks.
 Eigen::MatrixXd oriented_face_normals(const Mesh& scan, const geometry::MeshQuery& query,
                                       const landmarks::Landmarks& lm) {
-  Eigen::MatrixXd N(scan.F.rows(), 3);
-  for (Eigen::Index f = 0; f < scan.F.rows(); ++f) {
-    const Eigen::Vector3d a = scan.V.row(scan.F(f, 0)), b = scan.V.row(scan.F(f, 1)), c = scan.V.row(scan.F(f, 2));
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    const double len = n.norm();
-    N.row(f) = len > 0 ? Eigen::RowVector3d((n / len).transpose()) : Eigen::RowVector3d::Zero();
-  }
+  Eigen::MatrixXd N = geometry::face_normals(scan.V, scan.F);
   const Eigen::Vector3d forward = landmarks::face_axes(lm).row(2).transpose();
   const double h = landmarks::face_size(lm);
   double votes = 0;
@@ -119,13 +108,7 @@ TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen:
   pre.S.setFromTriplets(t.begin(), t.end());
 
   // The nodes' uniform Laplacian, and the fine vertices' mean edge lengths.
-  std::vector<std::vector<int>> ring(static_cast<std::size_t>(nodes));
-  for (Eigen::Index f = 0; f < node_F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) {
-      const int a = node_F(f, c), b = node_F(f, (c + 1) % 3);
-      auto& ra = ring[std::size_t(a)];
-      if (std::find(ra.begin(), ra.end(), b) == ra.end()) ra.push_back(b), ring[std::size_t(b)].push_back(a);
-    }
+  const std::vector<std::vector<int>> ring = unique_rings(node_F, nodes);
   t.clear();
   if (cotangent) {
     // Cotangent weights, each row normalised: a linear field has no Laplacian on a flat patch,
@@ -204,13 +187,7 @@ int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<
   for (Eigen::Index i = 0; i < n; ++i)
     if (!seen[std::size_t(i)]) slot[std::size_t(i)] = unknowns++;
   if (unknowns == 0 || unknowns == n) return 0;
-  std::vector<std::vector<int>> ring(static_cast<std::size_t>(n));
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) {
-      const int a = F(f, c), b = F(f, (c + 1) % 3);
-      auto& ra = ring[std::size_t(a)];
-      if (std::find(ra.begin(), ra.end(), b) == ra.end()) ra.push_back(b), ring[std::size_t(b)].push_back(a);
-    }
+  const std::vector<std::vector<int>> ring = unique_rings(F, n);
   std::vector<Eigen::Triplet<double>> t;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto& r = ring[std::size_t(i)];
@@ -244,13 +221,7 @@ std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const
                                double tolerance) {
   // A point on the rim itself (on a border edge or at a border vertex) is where a vertex the
   // scan did not see collapses; one inside a triangle that touches the border is still skin.
-  const auto edges = boundary_edges(scan.F);
-  std::unordered_set<std::uint64_t> rim;
-  std::vector<bool> rim_vertex(static_cast<std::size_t>(scan.V.rows()), false);
-  for (const auto& [a, b] : edges) {
-    rim.insert((std::uint64_t(std::max(a, b)) << 32) | std::uint64_t(std::min(a, b)));
-    rim_vertex[std::size_t(a)] = rim_vertex[std::size_t(b)] = true;
-  }
+  const geometry::Borders rim = geometry::find_borders(scan.F, scan.V.rows());
   auto on_rim = [&](const geometry::SurfacePoint& p) {
     int zeros = 0, last = -1;
     for (int k = 0; k < 3; ++k)
@@ -258,13 +229,9 @@ std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const
     if (zeros >= 2) {
       Eigen::Index k = 0;
       p.bary.maxCoeff(&k);
-      return bool(rim_vertex[std::size_t(scan.F(p.face, int(k)))]);
+      return bool(rim.vertex[std::size_t(scan.F(p.face, int(k)))]);
     }
-    if (zeros == 1) {
-      const int a = scan.F(p.face, (last + 1) % 3), b = scan.F(p.face, (last + 2) % 3);
-      return rim.count((std::uint64_t(std::max(a, b)) << 32) | std::uint64_t(std::min(a, b))) > 0;
-    }
-    return false;
+    return zeros == 1 && (rim.edge[std::size_t(p.face)] >> last & 1u) != 0;
   };
   std::vector<char> seen(static_cast<std::size_t>(V.rows()), 0);
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, V.rows(), 512), [&](const auto& range) {
@@ -281,7 +248,7 @@ std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const
 }
 
 Eigen::VectorXd landmark_border_distance(const landmarks::Landmarks& lm, const Mesh& scan) {
-  const auto edges = boundary_edges(scan.F);
+  const auto edges = geometry::border_edges(scan.F);
   Eigen::VectorXd d = Eigen::VectorXd::Constant(landmarks::kCount, std::numeric_limits<double>::infinity());
   for (int k = 0; k < landmarks::kCount; ++k) {
     const Eigen::Vector3d p = lm[k].transpose();

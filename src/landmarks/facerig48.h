@@ -33,10 +33,19 @@ struct Landmarks {
 /// Face size h = |nose_bridge - chin| (iBUG 28 to 9), the unit of every tolerance.
 double face_size(const Landmarks& landmarks);
 
+/// The landmarks of a mesh in template topology: its first 48 vertices (vertex i is
+/// landmark i). V #V by 3, #V >= 48.
+Landmarks template_landmarks(const Eigen::MatrixXd& V);
+
 /// The face's frame from its landmarks (landmarks-48.md): rows x (eye_outer_r to eye_outer_l,
 /// the subject's left), y (chin to nose_bridge, made orthogonal to x), z = x cross y (out of
 /// the face); orthonormal.
 Eigen::Matrix3d face_axes(const Landmarks& landmarks);
+
+/// The same frame from its four points (iBUG 37, 46, 28 and 9): the one construction of the
+/// face frame, for the 48 points, iBUG-68 points and a face model's layout alike.
+Eigen::Matrix3d face_axes(const Eigen::Vector3d& eye_outer_r, const Eigen::Vector3d& eye_outer_l,
+                          const Eigen::Vector3d& nose_bridge, const Eigen::Vector3d& chin);
 
 /// Parses a landmark file's text. A missing, repeated or unknown name, a point that is
 /// not 3 finite numbers, or another convention is refused naming the point.

@@ -2,8 +2,12 @@
 // of each expression to the neutral, displacements.
 #pragma once
 #include <functional>
+#include <map>
+#include <string>
 #include <nlohmann/json.hpp>
 
+#include "align/rigid.h"
+#include "align/stable_region.h"
 #include "correspond/correspond.h"
 #include "correspond/subject.h"
 #include "io/subject.h"
@@ -19,11 +23,13 @@ struct BuildOptions {
 struct BuildResult {
   Rig rig;
   nlohmann::ordered_json report;  // per capture: correspondence counts, motion removed, sizes, times
+  /// Per expression (by capture name): the head's motion T, neutral points to expression
+  /// points (x_k = R x_0 + t); its inverse brought the expression home.
+  std::map<std::string, align::RigidTransform> motion;
 };
 
-/// The vertices of a template-topology mesh that expressions move least: those nearest the
-/// nose bridge, eye corners, temples, nose tip and forehead (landmark vertices 0..47 give the regions).
-Eigen::VectorXd stable_region_weights(const Eigen::MatrixXd& V, double elsewhere = 0.02);
+/// The weights rigid alignment gives the vertices expressions move least (align/stable_region.h).
+using align::stable_region_weights;
 
 /// Corresponds every capture, then rig_from_correspondence.
 BuildResult build_rig(const io::Subject& subject, const BuildOptions& options = {},
