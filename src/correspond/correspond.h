@@ -64,4 +64,9 @@ CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& scan_qu
                             const landmarks::Landmarks& landmarks, const CorrespondOptions& options,
                             const std::string& source);
 
+/// Unit normals of the scan's triangles (#F by 3), turned to face the way the face its
+/// landmarks mark looks: a scan's triangles may wind either way.
+Eigen::MatrixXd scan_face_normals(const Mesh& scan, const geometry::MeshQuery& scan_query,
+                                  const landmarks::Landmarks& landmarks);
+
 }  // namespace facerig::correspond

@@ -45,19 +45,6 @@ std::vector<bool> border_faces(const Eigen::MatrixXi& F, Eigen::Index vertex_cou
   return out;
 }
 
-// Unit face normals of a scan, #F by 3, turned to face the way the landmarks' face looks.
-Eigen::MatrixXd oriented_face_normals(const Mesh& scan, const geometry::MeshQuery& query,
-                                      const landmarks::Landmarks& lm) {
-  Eigen::MatrixXd N = geometry::face_normals(scan.V, scan.F);
-  const Eigen::Vector3d forward = landmarks::face_axes(lm).row(2).transpose();
-  const double h = landmarks::face_size(lm);
-  double votes = 0;
-  for (int i = 0; i < landmarks::kCount; ++i)
-    if (const auto c = query.closest_point(lm[i].transpose(), 0.05 * h)) votes += N.row(c->face).dot(forward);
-  if (votes < 0) N = -N;
-  return N;
-}
-
 }  // namespace
 
 TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen::MatrixXi& F, const std::string& steps,
@@ -276,7 +263,7 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
 
   // Phase 1, what the scan can say: its normals and its border (holes, the edge of the view),
   // where a closest point is not the skin's point but only the last one seen.
-  const Eigen::MatrixXd scan_fn = oriented_face_normals(scan, query, lm);
+  const Eigen::MatrixXd scan_fn = scan_face_normals(scan, query, lm);
   const std::vector<bool> border_face = border_faces(scan.F, scan.V.rows());
 
   // Phase 2, how sure each landmark is: a contour point clicked on the scan's border is the last
@@ -356,7 +343,7 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
         for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator b(pre.S, i); b; ++b, slot += 3) {
           const double ab = a.value() * b.value();
           for (int q = 0; q < 3; ++q)  // column 3b+q holds rows 3a, 3a+1, 3a+2 in a row
-            for (int r = 0; r < 3; ++r) value[slot[q] + r] += ab * Wi(r, q);
+            for (int row = 0; row < 3; ++row) value[slot[q] + row] += ab * Wi(row, q);
         }
       }
     }
@@ -436,11 +423,11 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   {
     const Eigen::MatrixXd& Pm = X0;
     for (Eigen::Index f = 0; f < pre.F.rows(); ++f) {
-      auto normal = [&](const Eigen::MatrixXd& P) {
+      auto face_normal = [&](const Eigen::MatrixXd& P) {
         const Eigen::Vector3d a = P.row(pre.F(f, 0)), b = P.row(pre.F(f, 1)), c = P.row(pre.F(f, 2));
         return Eigen::Vector3d((b - a).cross(c - a));
       };
-      rep.flipped += normal(X).dot(normal(Pm)) < 0;
+      rep.flipped += face_normal(X).dot(face_normal(Pm)) < 0;
     }
   }
   step.flipped = step.flipped_before_repair = rep.flipped;
