@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   co->add_option("--steps", corr.steps, "Subdivision steps, l linear, L Loop")->capture_default_str();
   co->add_option("--report", corr.report, "Write a JSON report (counts per step, misses, flips, residual, times)");
   co->add_option("--format", corr.format, "--subject: result format (ply, obj, glb)")->capture_default_str();
-  co->add_flag("--trust-landmarks", corr.trust_landmarks, "--subject: pin every landmark as given (the seed paper); by default contour points on a scan's edge are predicted from the neutral");
+  co->add_flag("--trust-landmarks", corr.trust_landmarks, "--subject: every landmark as given (with --method project: pinned, the seed paper); by default contour points on a scan's edge fade out (track) or are predicted from the neutral (project)");
   co->add_option("--method", corr.method, "--subject: track (the person's corresponded neutral deformed onto each expression: the skin followed between the landmarks, holes bridged smoothly) or project (every scan on its own, the seed paper)")
       ->check(CLI::IsMember({"track", "project"}))
       ->capture_default_str();
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   bu_average->excludes(bu_subject);
   bu->add_option("-o,--output", build.out, "Rig to write (.glb)")->required();
   bu->add_option("--report", build.report, "Write a JSON report (per capture: correspondence, motion removed, sizes)");
-  bu->add_flag("--trust-landmarks", build.trust_landmarks, "Pin every landmark as given (the seed paper)");
+  bu->add_flag("--trust-landmarks", build.trust_landmarks, "Every landmark as given (with --method project: pinned, the seed paper)");
   bu->add_flag("--detect-landmarks", build.detect_landmarks, "Captures without a landmark file get landmarks found automatically (facerig landmarks detect; needs --model); they are written beside the rig, in OUT-landmarks/");
   bu->add_option("--model", build.model, "--detect-landmarks: the face model to fit (facerig model import / model build)");
   bu->add_option("--method", build.method, "Correspondence of the expressions: track (from the neutral) or project (each scan on its own, the seed paper)")
