@@ -6,49 +6,19 @@
 #include <limits>
 #include <unordered_map>
 
+#include "correspond/track.h"
 #include "geometry/mesh_query.h"
 
 namespace facerig::correspond {
 
-namespace {
-
-// The scan's boundary edges (used by one triangle): holes and the edge of what was seen.
-std::vector<std::array<int, 2>> boundary_edges(const Mesh& scan) {
-  std::unordered_map<std::uint64_t, int> count;
-  count.reserve(std::size_t(scan.F.rows()) * 3);
-  for (Eigen::Index f = 0; f < scan.F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) {
-      const int a = scan.F(f, c), b = scan.F(f, (c + 1) % 3);
-      ++count[(std::uint64_t(std::max(a, b)) << 32) | std::uint64_t(std::min(a, b))];
-    }
-  std::vector<std::array<int, 2>> edges;
-  for (const auto& [key, n] : count)
-    if (n == 1) edges.push_back({int(key >> 32), int(key & 0xffffffffu)});
-  return edges;
-}
-
-double distance_to_edges(const Eigen::Vector3d& p, const Mesh& scan, const std::vector<std::array<int, 2>>& edges) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& [a, b] : edges) {
-    const Eigen::Vector3d A = scan.V.row(a), B = scan.V.row(b);
-    const double len2 = (B - A).squaredNorm();
-    const double t = len2 > 0 ? std::clamp((p - A).dot(B - A) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (A + t * (B - A) - p).norm());
-  }
-  return best;
-}
-
-}  // namespace
-
 LandmarkRepair repair_edge_landmarks(const landmarks::Landmarks& neutral, landmarks::Landmarks& expr,
                                      const Mesh& scan, const geometry::MeshQuery& query, double edge_fraction) {
   LandmarkRepair out;
-  const auto edges = boundary_edges(scan);
-  if (edges.empty()) return out;
+  const Eigen::VectorXd to_border = landmark_border_distance(expr, scan);  // infinite without a border
   const double tolerance = edge_fraction * landmarks::face_size(expr);
   std::vector<bool> unreliable(landmarks::kCount, false);
   for (int k = 0; k < landmarks::kContourCount; ++k)
-    if (distance_to_edges(expr[k].transpose(), scan, edges) <= tolerance) unreliable[std::size_t(k)] = true;
+    if (to_border[k] <= tolerance) unreliable[std::size_t(k)] = true;
   if (std::none_of(unreliable.begin(), unreliable.end(), [](bool b) { return b; })) return out;
 
   // Rigid motion neutral -> expression from points expressions move least.

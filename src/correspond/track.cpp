@@ -35,6 +35,20 @@ std::vector<std::vector<int>> unique_rings(const Eigen::MatrixXi& F, Eigen::Inde
   return rings;
 }
 
+// The uniform graph Laplacian of F's vertices (#n by #n): row i is x_i - mean of its neighbours.
+Eigen::SparseMatrix<double> uniform_laplacian(const Eigen::MatrixXi& F, Eigen::Index n) {
+  const std::vector<std::vector<int>> ring = unique_rings(F, n);
+  std::vector<Eigen::Triplet<double>> t;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& r = ring[std::size_t(i)];
+    t.emplace_back(int(i), int(i), 1.0);
+    for (int j : r) t.emplace_back(int(i), j, -1.0 / double(r.size()));
+  }
+  Eigen::SparseMatrix<double> L(n, n);
+  L.setFromTriplets(t.begin(), t.end());
+  return L;
+}
+
 // Triangles that touch the border: a closest point there is the last point seen, not the skin's.
 std::vector<bool> border_faces(const Eigen::MatrixXi& F, Eigen::Index vertex_count) {
   const std::vector<bool> border_vertex = geometry::find_borders(F, vertex_count).vertex;
@@ -95,7 +109,6 @@ TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen:
   pre.S.setFromTriplets(t.begin(), t.end());
 
   // The nodes' uniform Laplacian, and the fine vertices' mean edge lengths.
-  const std::vector<std::vector<int>> ring = unique_rings(node_F, nodes);
   t.clear();
   if (cotangent) {
     // Cotangent weights, each row normalised: a linear field has no Laplacian on a flat patch,
@@ -115,15 +128,10 @@ TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen:
       t.emplace_back(i, i, 1.0);
       for (const auto& [j, x] : wgt[std::size_t(i)]) t.emplace_back(i, j, -x / sum);
     }
-  } else {
-    for (int i = 0; i < nodes; ++i) {
-      const auto& r = ring[std::size_t(i)];
-      t.emplace_back(i, i, 1.0);
-      for (int j : r) t.emplace_back(i, j, -1.0 / double(r.size()));
-    }
   }
   Eigen::SparseMatrix<double> L(nodes, nodes);
-  L.setFromTriplets(t.begin(), t.end());
+  if (cotangent) L.setFromTriplets(t.begin(), t.end());
+  else L = uniform_laplacian(node_F, nodes);
   pre.LtL = Eigen::SparseMatrix<double>(L.transpose()) * L;
   pre.mean_edge = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd count = Eigen::VectorXd::Zero(n);
@@ -174,15 +182,8 @@ int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<
   for (Eigen::Index i = 0; i < n; ++i)
     if (!seen[std::size_t(i)]) slot[std::size_t(i)] = unknowns++;
   if (unknowns == 0 || unknowns == n) return 0;
-  const std::vector<std::vector<int>> ring = unique_rings(F, n);
+  const Eigen::SparseMatrix<double> L = uniform_laplacian(F, n);
   std::vector<Eigen::Triplet<double>> t;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto& r = ring[std::size_t(i)];
-    t.emplace_back(int(i), int(i), 1.0);
-    for (int j : r) t.emplace_back(int(i), j, -1.0 / double(r.size()));
-  }
-  Eigen::SparseMatrix<double> L(n, n);
-  L.setFromTriplets(t.begin(), t.end());
   const Eigen::SparseMatrix<double> Q = Eigen::SparseMatrix<double>(L.transpose()) * L;
   // Q_UU X_U = -Q_UK X_K
   t.clear();

@@ -174,7 +174,7 @@ TEST(Track, SampleSubjectDriftIsLowerThanProjectionsAndTheResultLiesOnTheScan) {
     const Mesh g = io::read_mesh(gt / (t.name + ".gt.obj"), {.load_texture = false});
     const auto dt = correspond::correspondence_drift(tracked[0].result.mesh.V, t.result.mesh.V, gt_neutral, g);
     const auto dp = correspond::correspondence_drift(projected[0].result.mesh.V, projected[k].result.mesh.V, gt_neutral, g);
-    std::printf("drift %-9s track %.2f mm (p95 %.2f)  project %.2f mm (p95 %.2f)  residual median-ish %.3f  unseen %d\n",
+    std::printf("drift %-9s track %.2f mm (p95 %.2f)  project %.2f mm (p95 %.2f)  residual mean %.3f  unseen %d\n",
                 t.name.c_str(), dt.mean, dt.p95, dp.mean, dp.p95, t.result.residual.mean, t.track.unseen);
     sum_t += dt.mean, sum_p += dp.mean;
     EXPECT_LT(dt.mean, 1.0) << t.name;
