@@ -311,14 +311,10 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   // The pattern is that of every vertex matched (unmatched ones add zeros): analysed once.
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   Eigen::SparseMatrix<double> H = pre.H;
-  auto assemble = [&](double lambda, double mu_scale, const Eigen::MatrixXd& D_prior, Eigen::VectorXd& g) {
+  auto assemble = [&](double lambda, double mu_scale, Eigen::VectorXd& g) {
     double* value = H.valuePtr();
     std::fill(value, value + H.nonZeros(), 0.0);
     g = Eigen::VectorXd::Zero(3 * nodes);
-    if (D_prior.size()) {
-      const Eigen::MatrixXd p = lambda * (pre.LtL * D_prior);
-      for (Eigen::Index k = 0; k < nodes; ++k) g.segment<3>(3 * k) += p.row(k).transpose();
-    }
     std::size_t e = 0;
     for (int k = 0; k < pre.LtL.outerSize(); ++k)
       for (Eigen::SparseMatrix<double>::InnerIterator it(pre.LtL, k); it; ++it, ++e)
@@ -352,17 +348,15 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   double match_ms = 0, solve_ms = 0;
   bool analysed = false;
   Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nodes, 3);
-  Eigen::MatrixXd D_prior;  // empty: the prior holds the displacement itself
   for (double lambda : o.stiffness) {
     const double mu_scale = std::pow(lambda / o.stiffness.front(), o.landmark_decay);
-    if (o.incremental) D_prior = D;
     for (int it = 0; it < o.iterations_per_stiffness; ++it) {
       auto tp = Clock::now();
       find_matches();
       match_ms += ms_since(tp);
       tp = Clock::now();
       Eigen::VectorXd g;
-      assemble(lambda, mu_scale, D_prior, g);
+      assemble(lambda, mu_scale, g);
       if (!analysed) solver.analyzePattern(H), analysed = true;
       solver.factorize(H);
       if (solver.info() != Eigen::Success)

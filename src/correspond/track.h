@@ -45,7 +45,6 @@ struct TrackOptions {
   int iterations_per_stiffness = 2;  // closest points found anew each time (Gauss-Newton)
   double landmark_weight = 200;      // mu of a landmark well inside the scan, at the first stiffness
   double landmark_decay = 1;         // mu follows (lambda / first lambda)^decay down the schedule
-  bool incremental = false;          // each stiffness regularises the change from the previous one's result
   int node_steps_back = 2;           // the nodes: this many subdivision steps coarser than the result
   bool cotangent = true;             // the nodes' Laplacian: cotangent weights (else uniform)
   double point_weight = 0.01;        // a little point-to-point beside point-to-plane, for conditioning
