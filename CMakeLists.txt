@@ -74,7 +74,7 @@ function(facerig_stage name)
 endfunction()
 
 facerig_stage(core PRIVATE PkgConfig::STB)
-facerig_stage(geometry STAGES core PRIVATE embree nanoflann::nanoflann)
+facerig_stage(geometry STAGES core PRIVATE embree nanoflann::nanoflann TBB::tbb)
 facerig_stage(landmarks STAGES core geometry)
 # io::Subject still carries a landmark detector callback and builds each capture's BVH: io
 # uses geometry and landmarks (issue 17 leaves that to the correspondence rewrite).
@@ -83,7 +83,7 @@ facerig_stage(template STAGES core)
 facerig_stage(align STAGES core geometry landmarks template PRIVATE nanoflann::nanoflann)
 facerig_stage(correspond STAGES core io landmarks geometry template align PRIVATE TBB::tbb)
 facerig_stage(rig STAGES core io landmarks geometry align correspond)
-facerig_stage(transfer STAGES core align rig)
+facerig_stage(transfer STAGES core geometry align rig)
 facerig_stage(speech STAGES core io landmarks rig transfer PRIVATE PkgConfig::ESPEAK)
 facerig_stage(caricature STAGES core align)
 facerig_stage(reconstruct STAGES core io landmarks geometry align correspond rig caricature PRIVATE TBB::tbb)

@@ -1,11 +1,13 @@
 // Transfer of a rig's shapes (the sample: 6 expressions) onto a new 60k-vertex neutral scan,
-// per method: correspondence of the scan plus the transfer itself, and the transfer alone.
+// per method: correspondence of the scan plus the transfer itself, and the transfer alone; and
+// the low-pass filter of the base's shapes (set up, and the 6 shapes filtered).
 // Run: build/bench/transfer_bench
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
 
 #include "correspond/correspond.h"
+#include "geometry/smooth_field.h"
 #include "io/subject.h"
 #include "rig/build.h"
 #include "sample/sample_face.h"
@@ -57,8 +59,28 @@ void BM_TransferOnly(benchmark::State& state) {
   state.SetLabel(method == transfer::Method::bbox ? "bbox" : "deformation");
 }
 
+void BM_SmoothSetup(benchmark::State& state) {
+  const Data& d = data();
+  for (auto _ : state) {
+    geometry::SmoothFieldData pre;
+    geometry::smooth_field_precomputation(d.base.neutral.F, d.base.neutral.V.rows(), 30, pre);
+    benchmark::DoNotOptimize(pre.L.nonZeros());
+  }
+}
+
+void BM_SmoothShapes(benchmark::State& state) {
+  const Data& d = data();
+  geometry::SmoothFieldData pre;
+  geometry::smooth_field_precomputation(d.base.neutral.F, d.base.neutral.V.rows(), 30, pre);
+  for (auto _ : state)
+    for (const auto& s : d.base.shapes) benchmark::DoNotOptimize(geometry::smooth_field(pre, s.D).data());
+  state.counters["shapes"] = double(d.base.shapes.size());
+}
+
 }  // namespace
 
+BENCHMARK(BM_SmoothSetup)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SmoothShapes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TransferScan)->Arg(int(transfer::Method::bbox))->Arg(int(transfer::Method::deformation))->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TransferOnly)->Arg(int(transfer::Method::bbox))->Arg(int(transfer::Method::deformation))->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -143,10 +143,12 @@ int main(int argc, char** argv) {
   auto* tr_lm = tr->add_option("--landmarks", tra.landmarks, "facerig-48 landmarks of a raw neutral scan given to --to");
   tr->add_flag("--detect-landmarks", tra.detect_landmarks, "--to is a raw scan without landmarks: find them automatically (needs --model)")->excludes(tr_lm);
   tr->add_option("--model", tra.model, "--detect-landmarks: the face model to fit (facerig model import / model build)");
-  tr->add_option("--method", tra.method, "deformation (Sumner & Popovic), bbox (the paper's eqs. 4-6) or none (zero shapes, a baseline)")->capture_default_str();
+  tr->add_option("--method", tra.method, "deformation (Sumner & Popovic, anchored), bbox (the paper's eqs. 4-6), copy (the displacements as they are) or none (zero shapes, a baseline)")->capture_default_str();
+  tr->add_option("--smoothing", tra.smoothing, "Low-pass strength for the base's shapes before transfer (0: as they are): the base's scan noise is not its expression")->capture_default_str()->check(CLI::NonNegativeNumber);
+  tr->add_option("--anchor", tra.anchor, "deformation: each vertex's pull towards the base's displacement at the target's size (0: gradients alone)")->capture_default_str()->check(CLI::NonNegativeNumber);
   tr->add_option("--units", tra.units, "Units of the --to mesh (mm cm dm m) when its file does not say; default: mm");
   tr->add_option("-o,--output", tra.out, "Rig to write (.glb)")->required();
-  tr->add_option("--report", tra.report, "Write a JSON report (alignment, scales, times)");
+  tr->add_option("--report", tra.report, "Write a JSON report (alignment, scales, each shape's roughness, times)");
   tr->add_flag("--quiet", tra.quiet, "No progress output");
 
   SpeakArgs spk;

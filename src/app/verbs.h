@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "transfer/transfer.h"
+
 namespace facerig::app {
 
 struct SampleArgs {
@@ -111,6 +113,7 @@ struct TransferArgs {
   bool detect_landmarks = false;  // --to is a raw scan whose landmarks are detected (needs model)
   std::filesystem::path model;
   std::string method = "deformation";
+  double smoothing = transfer::TransferOptions{}.smoothing, anchor = transfer::TransferOptions{}.anchor;
   std::string units;  // of the --to mesh when its file does not say
   bool quiet = false;
 };

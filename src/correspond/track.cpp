@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "geometry/laplacian.h"
 #include "geometry/mesh_query.h"
 #include "geometry/normals.h"
 #include "geometry/topology.h"
@@ -24,30 +25,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-// Each vertex's neighbours, each once (the uniform Laplacian weighs every neighbour alike).
-std::vector<std::vector<int>> unique_rings(const Eigen::MatrixXi& F, Eigen::Index n) {
-  std::vector<std::vector<int>> rings = geometry::vertex_rings(F, n);
-  for (auto& r : rings) {
-    std::sort(r.begin(), r.end());
-    r.erase(std::unique(r.begin(), r.end()), r.end());
-  }
-  return rings;
-}
-
-// The uniform graph Laplacian of F's vertices (#n by #n): row i is x_i - mean of its neighbours.
-Eigen::SparseMatrix<double> uniform_laplacian(const Eigen::MatrixXi& F, Eigen::Index n) {
-  const std::vector<std::vector<int>> ring = unique_rings(F, n);
-  std::vector<Eigen::Triplet<double>> t;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto& r = ring[std::size_t(i)];
-    t.emplace_back(int(i), int(i), 1.0);
-    for (int j : r) t.emplace_back(int(i), j, -1.0 / double(r.size()));
-  }
-  Eigen::SparseMatrix<double> L(n, n);
-  L.setFromTriplets(t.begin(), t.end());
-  return L;
-}
 
 // Triangles that touch the border: a closest point there is the last point seen, not the skin's.
 std::vector<bool> border_faces(const Eigen::MatrixXi& F, Eigen::Index vertex_count) {
@@ -131,7 +108,7 @@ TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen:
   }
   Eigen::SparseMatrix<double> L(nodes, nodes);
   if (cotangent) L.setFromTriplets(t.begin(), t.end());
-  else L = uniform_laplacian(node_F, nodes);
+  else L = geometry::uniform_laplacian(node_F, nodes);
   pre.LtL = Eigen::SparseMatrix<double>(L.transpose()) * L;
   pre.mean_edge = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd count = Eigen::VectorXd::Zero(n);
@@ -182,7 +159,7 @@ int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<
   for (Eigen::Index i = 0; i < n; ++i)
     if (!seen[std::size_t(i)]) slot[std::size_t(i)] = unknowns++;
   if (unknowns == 0 || unknowns == n) return 0;
-  const Eigen::SparseMatrix<double> L = uniform_laplacian(F, n);
+  const Eigen::SparseMatrix<double> L = geometry::uniform_laplacian(F, n);
   std::vector<Eigen::Triplet<double>> t;
   const Eigen::SparseMatrix<double> Q = Eigen::SparseMatrix<double>(L.transpose()) * L;
   // Q_UU X_U = -Q_UK X_K

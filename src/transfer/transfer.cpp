@@ -12,6 +12,8 @@
 #include "align/rigid.h"
 #include "core/error.h"
 #include "align/stable_region.h"
+#include "geometry/laplacian.h"
+#include "geometry/smooth_field.h"
 
 namespace facerig::transfer {
 
@@ -19,7 +21,8 @@ Method parse_method(const std::string& text) {
   if (text == "bbox") return Method::bbox;
   if (text == "deformation") return Method::deformation;
   if (text == "none") return Method::none;
-  throw Error("unknown transfer method \"" + text + "\": use deformation, bbox or none");
+  if (text == "copy") return Method::copy;
+  throw Error("unknown transfer method \"" + text + "\": use deformation, bbox, copy or none");
 }
 
 namespace {
@@ -35,53 +38,17 @@ Eigen::Matrix3d triangle_frame(const Eigen::MatrixXd& V, const Eigen::MatrixXi& 
   return E;
 }
 
-}  // namespace
 
-TransferResult transfer_shapes(const rig::Rig& base, const Mesh& target, Method method) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  const Eigen::MatrixXd& B = base.neutral.V;
-  const Eigen::MatrixXi& F = base.neutral.F;
-  if (target.V.rows() != B.rows())
-    throw Error("transfer: the target has " + std::to_string(target.V.rows()) + " vertices, the base " +
-                std::to_string(B.rows()) + ": put it into template correspondence first");
-  if (target.F.rows() && target.F != F) throw Error("transfer: the target's triangles differ from the base's template");
-  // Units: the base's shapes in its units, the target's result in the target's.
-  const double base_mm = base.neutral.units.empty() ? 1.0 : metres_per_unit(base.neutral.units) * 1000;
-  const double target_mm = target.units.empty() ? base_mm : metres_per_unit(target.units) * 1000;
-  const Eigen::MatrixXd T = target.V * (target_mm / base_mm);  // target in base units
-  // Target -> base frame, rigid (the size difference is what the methods adapt to).
-  const align::RigidTransform A = align::weighted_procrustes(T, B);
-  const Eigen::MatrixXd Ta = A.apply(T);
-  const Eigen::Matrix3d back = A.R.transpose();  // displacements: base frame -> target frame
-  const double size_ratio = align::centroid_size(Ta) / align::centroid_size(B);
-
-  TransferResult out;
-  out.report["method"] = method == Method::bbox ? "bbox" : method == Method::deformation ? "deformation" : "none";
-  out.report["alignment"] = {{"rotation_deg", A.rotation_degrees()}, {"rms", std::sqrt((Ta - B).rowwise().squaredNorm().mean())}};
-  out.report["size_ratio"] = size_ratio;
-
-  if (method == Method::none) {
-    for (const auto& s : base.shapes) out.shapes.push_back({s.name, Eigen::MatrixXd::Zero(B.rows(), 3)});
-    return out;
-  }
-  if (method == Method::bbox) {
-    const auto bt = bounds(Ta), bb = bounds(B);
-    Eigen::RowVector3d s;
-    for (int k = 0; k < 3; ++k) s[k] = (bt(1, k) - bt(0, k)) / std::max(bb(1, k) - bb(0, k), 1e-300);
-    out.report["bbox_scale"] = {s[0], s[1], s[2]};
-    for (const auto& sh : base.shapes) {
-      const Eigen::MatrixXd D = (sh.D.array().rowwise() * s.array()).matrix() * back.transpose();
-      out.shapes.push_back({sh.name, D * (base_mm / target_mm)});
-    }
-    out.report["ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    return out;
-  }
-
+// Deformation transfer of `shapes` (base frame and units) onto Ta (the target aligned to the
+// base B): the displacements, in the base frame.
+std::vector<Eigen::MatrixXd> deformation_transfer(const Eigen::MatrixXd& B, const Eigen::MatrixXi& F,
+                                                  const Eigen::MatrixXd& Ta, const std::vector<MorphTarget>& shapes,
+                                                  double size_ratio, double anchor, nlohmann::ordered_json& report) {
   // Deformation transfer. Unknown: the displacement d (#V by 3) of the aligned target.
   // Energy: sum over triangles and their three edges (i, j) of |d_j - d_i - g_ij|^2 with
   // g_ij = (Q_t - I)(x_j - x_i), x the aligned target: the edges of the deformed target
   // should be the base's deformation applied to the target's own edges.
+  using Clock = std::chrono::steady_clock;
   const Eigen::Index n = B.rows(), nf = F.rows();
   std::vector<Eigen::Matrix3d> base_frame_inv(static_cast<std::size_t>(nf));
   // Slivers (quality q = 4 sqrt3 area / sum of squared edges near 0) have gradients that blow
@@ -111,18 +78,26 @@ TransferResult transfer_shapes(const rig::Rig& base, const Mesh& target, Method 
       trip.emplace_back(i, j, -wt);
       trip.emplace_back(j, i, -wt);
     }
-  // The energy ignores translation: a penalty on d_0 picks one solution (it does not move
-  // the minimum, every edge term is translation-free); the shift below sets the real one.
-  trip.emplace_back(0, 0, 1.0);
+  // The anchor: anchor * |d_i - s D_i|^2 at every vertex, s D the base's displacement at the
+  // target's size. The edge terms leave the field's low frequencies (a drift integrated along
+  // the lips, translation) nearly free; the anchor holds those, the gradients keep the local
+  // adaptation. Both terms agree on the base and on scaled, turned copies: still exact there.
+  // Without it the energy ignores translation: a penalty on d_0 picks one solution (it does not
+  // move the minimum, every edge term is translation-free); the shift below sets the real one.
+  if (anchor > 0)
+    for (Eigen::Index i = 0; i < n; ++i) trip.emplace_back(int(i), int(i), anchor);
+  else
+    trip.emplace_back(0, 0, 1.0);
   Eigen::SparseMatrix<double> L(n, n);
   L.setFromTriplets(trip.begin(), trip.end());
   const auto t_factor = Clock::now();
+  std::vector<Eigen::MatrixXd> result;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
   if (solver.info() != Eigen::Success) throw Error("transfer: the deformation system cannot be factorised");
-  const double factor_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_factor).count();
+  report["factor_ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t_factor).count();
   const Eigen::VectorXd w = align::stable_region_weights(B);
   const double W = w.sum();
-  for (const auto& sh : base.shapes) {
+  for (const auto& sh : shapes) {
     const Eigen::MatrixXd Bk = B + sh.D;
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);
     for (Eigen::Index t = 0; t < nf; ++t) {
@@ -137,14 +112,102 @@ TransferResult transfer_shapes(const rig::Rig& base, const Mesh& target, Method 
         rhs.row(i) -= g;
       }
     }
+    if (anchor > 0) rhs += anchor * size_ratio * sh.D;
     Eigen::MatrixXd d = solver.solve(rhs);
-    // Translation: the stable region moves as the base's does, at the target's size.
-    const Eigen::RowVector3d want = size_ratio * (w.transpose() * sh.D) / W;
-    const Eigen::RowVector3d have = (w.transpose() * d) / W;
-    d.rowwise() += want - have;
-    out.shapes.push_back({sh.name, d * back.transpose() * (base_mm / target_mm)});
+    if (anchor == 0) {
+      // Translation: the stable region moves as the base's does, at the target's size.
+      const Eigen::RowVector3d want = size_ratio * (w.transpose() * sh.D) / W;
+      const Eigen::RowVector3d have = (w.transpose() * d) / W;
+      d.rowwise() += want - have;
+    }
+    result.push_back(std::move(d));
   }
-  out.report["factor_ms"] = factor_ms;
+  return result;
+}
+
+// Mean |L d| in millimetres: how crinkled a displacement field is.
+double roughness_mm(const Eigen::SparseMatrix<double>& L, const Eigen::MatrixXd& D, double mm) {
+  return geometry::laplacian_norms(L, D).mean() * mm;
+}
+
+}  // namespace
+
+TransferResult transfer_shapes(const rig::Rig& base, const Mesh& target, Method method) {
+  TransferOptions o;
+  o.method = method;
+  return transfer_shapes(base, target, o);
+}
+
+TransferResult transfer_shapes(const rig::Rig& base, const Mesh& target, const TransferOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const Method method = options.method;
+  const Eigen::MatrixXd& B = base.neutral.V;
+  const Eigen::MatrixXi& F = base.neutral.F;
+  if (target.V.rows() != B.rows())
+    throw Error("transfer: the target has " + std::to_string(target.V.rows()) + " vertices, the base " +
+                std::to_string(B.rows()) + ": put it into template correspondence first");
+  if (target.F.rows() && target.F != F) throw Error("transfer: the target's triangles differ from the base's template");
+  // Units: the base's shapes in its units, the target's result in the target's.
+  const double base_mm = base.neutral.units.empty() ? 1.0 : metres_per_unit(base.neutral.units) * 1000;
+  const double target_mm = target.units.empty() ? base_mm : metres_per_unit(target.units) * 1000;
+  const Eigen::MatrixXd T = target.V * (target_mm / base_mm);  // target in base units
+  // Target -> base frame, rigid (the size difference is what the methods adapt to).
+  const align::RigidTransform A = align::weighted_procrustes(T, B);
+  const Eigen::MatrixXd Ta = A.apply(T);
+  const Eigen::Matrix3d back = A.R.transpose();  // displacements: base frame -> target frame
+  const double size_ratio = align::centroid_size(Ta) / align::centroid_size(B);
+
+  TransferResult out;
+  out.report["method"] = method == Method::bbox ? "bbox" : method == Method::deformation ? "deformation" : method == Method::copy ? "copy" : "none";
+  out.report["alignment"] = {{"rotation_deg", A.rotation_degrees()}, {"rms", std::sqrt((Ta - B).rowwise().squaredNorm().mean())}};
+  out.report["size_ratio"] = size_ratio;
+  if (method == Method::none) {
+    for (const auto& s : base.shapes) out.shapes.push_back({s.name, Eigen::MatrixXd::Zero(B.rows(), 3)});
+    return out;
+  }
+
+  // 1. The base's shapes, low-passed: its noise is not the expression.
+  const auto t_smooth = Clock::now();
+  geometry::SmoothFieldData smooth;
+  geometry::smooth_field_precomputation(F, B.rows(), options.smoothing, smooth);
+  std::vector<MorphTarget> shapes;
+  {
+    // All shapes in one call: the filter's rounds then serve every column at once.
+    const Eigen::Index n = B.rows();
+    Eigen::MatrixXd all(n, 3 * Eigen::Index(base.shapes.size()));
+    for (std::size_t k = 0; k < base.shapes.size(); ++k) all.middleCols(3 * Eigen::Index(k), 3) = base.shapes[k].D;
+    all = geometry::smooth_field(smooth, all);
+    for (std::size_t k = 0; k < base.shapes.size(); ++k)
+      shapes.push_back({base.shapes[k].name, all.middleCols(3 * Eigen::Index(k), 3)});
+  }
+  out.report["smoothing"] = options.smoothing;
+  out.report["smooth_ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t_smooth).count();
+
+  // 2. The shapes on the target, in the base's frame and units.
+  std::vector<Eigen::MatrixXd> moved;
+  if (method == Method::bbox || method == Method::copy) {
+    const auto bt = bounds(Ta), bb = bounds(B);
+    Eigen::RowVector3d s = Eigen::RowVector3d::Ones();
+    if (method == Method::bbox)
+      for (int k = 0; k < 3; ++k) s[k] = (bt(1, k) - bt(0, k)) / std::max(bb(1, k) - bb(0, k), 1e-300);
+    out.report["bbox_scale"] = {s[0], s[1], s[2]};
+    for (const auto& sh : shapes) moved.push_back((sh.D.array().rowwise() * s.array()).matrix());
+  } else {
+    moved = deformation_transfer(B, F, Ta, shapes, size_ratio, options.anchor, out.report);
+  }
+
+  // 3. Back into the target's frame and units; the roughness of each shape for the report.
+  const Eigen::SparseMatrix<double> L = geometry::uniform_laplacian(F, B.rows());
+  nlohmann::ordered_json rough = nlohmann::ordered_json::object();
+  for (std::size_t k = 0; k < moved.size(); ++k) {
+    const Eigen::MatrixXd D = moved[k] * back.transpose() * (base_mm / target_mm);
+    rough[base.shapes[k].name] = {{"base", roughness_mm(L, base.shapes[k].D, base_mm)},
+                                  {"base_smoothed", roughness_mm(L, shapes[k].D, base_mm)},
+                                  {"transferred", roughness_mm(L, D, target_mm)}};
+    out.shapes.push_back({base.shapes[k].name, D});
+  }
+  out.report["roughness_mm"] = rough;
   out.report["ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return out;
 }

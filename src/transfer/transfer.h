@@ -1,6 +1,8 @@
 // Transfer: a base rig's shapes onto another face in template topology, given only its
 // neutral. Two methods: the seed paper's bounding-box scaling (its equations 4-6) and
-// deformation transfer (Sumner & Popovic 2004), which carries each triangle's deformation.
+// deformation transfer (Sumner & Popovic 2004, "Deformation Transfer for Triangle Meshes"),
+// which carries each triangle's deformation, here anchored to the base's displacement so that
+// the gradients decide the local shape and not a drift integrated over the face.
 #pragma once
 #include <nlohmann/json.hpp>
 #include <string>
@@ -11,28 +13,53 @@ namespace facerig::transfer {
 
 enum class Method {
   bbox,         // the paper: M' = (s_x M_x, s_y M_y, s_z M_z), s the bounding-box ratios after alignment
-  deformation,  // per-triangle deformation gradients, solved for positions in the least-squares sense
+  deformation,  // per-triangle deformation gradients, anchored, solved in the least-squares sense
   none,         // zero displacements: the "do nothing" baseline for evaluations
+  copy,         // the base's displacements as they are (turned into the target's frame): no adaptation
 };
 
-/// "bbox", "deformation", "none"; throws naming the accepted ones.
+/// "bbox", "deformation", "copy", "none"; throws naming the accepted ones.
 Method parse_method(const std::string& text);
+
+struct TransferOptions {
+  Method method = Method::deformation;
+  /// Strength mu of the low-pass filter (geometry/smooth_field.h) applied to the base's shapes
+  /// before any method: the base's correspondence noise (each capture's range noise, skin that
+  /// slid) is not the expression and should not reach another face. 0: the shapes as they are.
+  /// 30: on same-intensity pairs (docs/transfer.md) the transferred shapes' roughness falls
+  /// from 2.7x the truth's to 0.5x (worst shape 0.97x; mu = 10 leaves sadness at 1.26x) and the
+  /// error by 0.03-0.06 mm for every method; mu = 100 and 300 change the error by < 0.01 mm.
+  double smoothing = 30;
+  /// deformation: weight of each vertex's pull |d_i - s D_i|^2 towards the base's displacement at
+  /// the target's size s, against the edge terms (0: gradients alone, the translation set from
+  /// the stable region). The gradients integrated alone drift over long thin parts (the lips,
+  /// the jaw line): with a perfect base rig they added 0.53 mm on an ICT pair where the anchored
+  /// solve adds 0.29 (bbox 0.30); 0.1 to 1 give the same within 0.002 mm on real rigs.
+  double anchor = 0.3;
+};
 
 struct TransferResult {
   std::vector<MorphTarget> shapes;  // one per base shape, in the target's frame and units
-  nlohmann::ordered_json report;    // alignment, scales, per-shape sizes, times
+  nlohmann::ordered_json report;    // alignment, scales, per-shape roughness, times
 };
 
 /// The base's shapes for `target` (#V by 3, the same template topology and vertex count as
-/// base.neutral, in its own frame and units). The target is aligned to the base neutral by
-/// rigid Procrustes over all vertices (their correspondence is known); the shapes are made
-/// in the base's frame and turned back. deformation: for every triangle the base shape's
-/// deformation gradient Q = [e1' e2' n'] [e1 e2 n]^-1 (Sumner's fourth vertex) is applied to
-/// the target's own edges, and the displacement field whose edges match best (all three
-/// edges of every triangle, one sparse Cholesky factorisation for all shapes) is solved for;
-/// its free translation is fixed so that the stable region (nose bridge, eye corners,
-/// temples, forehead) moves as the base's does, scaled by the faces' size ratio. Exact for
-/// the base itself and for scaled, rotated copies of it.
+/// base.neutral, in its own frame and units), in three phases:
+///   1. the base's shapes low-passed (options.smoothing);
+///   2. the target aligned to the base neutral by rigid Procrustes over all vertices (their
+///      correspondence is known) and the shapes made in the base's frame by the method:
+///      deformation: for every triangle the base shape's deformation gradient
+///      Q = [e1' e2' n'] [e1 e2 n]^-1 (Sumner's fourth vertex) is applied to the target's own
+///      edges, and the displacement d minimising, over all three edges of every triangle,
+///      |d_j - d_i - (Q - I)(x_j - x_i)|^2 plus anchor * |d_i - s D_i|^2 per vertex is solved
+///      for (one sparse Cholesky factorisation for all shapes), s the centroid-size ratio;
+///   3. turned back into the target's frame and units, with each shape's roughness (mean
+///      |L d| in mm, L the uniform Laplacian: geometry/laplacian.h) in the report for the
+///      base's shape, the smoothed one and the transferred one.
+/// Exact, for every method but copy, on the base itself and on scaled, rotated copies of it:
+/// they receive the (smoothed) base shapes, scaled and rotated.
+TransferResult transfer_shapes(const rig::Rig& base, const Mesh& target, const TransferOptions& options);
+/// The given method with the default options.
 TransferResult transfer_shapes(const rig::Rig& base, const Mesh& target, Method method);
 
 }  // namespace facerig::transfer

@@ -1,9 +1,14 @@
-// Transfer: exact on the base itself and on a scaled, rotated copy (both methods); a raw
+// Transfer: exact on the base itself and on a scaled, rotated copy (both methods, with the
+// base's shapes as they are and low-passed); the base's noise does not reach the result; a raw
 // scan goes through correspondence and keeps its texture; a rig keeps its own shapes.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
+#include <random>
+
+#include "geometry/laplacian.h"
+#include "geometry/smooth_field.h"
 #include "io/mesh_io.h"
 #include "rig/build.h"
 #include "rig/rig.h"
@@ -16,14 +21,26 @@ using facerig::test::error_of;
 
 using facerig::test::worst;
 
+// The base's shapes as the transfer sees them: low-passed with the options' strength.
+std::vector<Eigen::MatrixXd> smoothed_shapes(const rig::Rig& b, double mu) {
+  geometry::SmoothFieldData pre;
+  geometry::smooth_field_precomputation(b.neutral.F, b.neutral.V.rows(), mu, pre);
+  std::vector<Eigen::MatrixXd> out;
+  for (const auto& s : b.shapes) out.push_back(geometry::smooth_field(pre, s.D));
+  return out;
+}
+
 TEST(Transfer, OntoTheBaseItselfGivesTheBaseShapes) {
   const rig::Rig& b = test::sample_rig();
-  for (auto m : {transfer::Method::bbox, transfer::Method::deformation}) {
-    const auto t = transfer::transfer_shapes(b, b.neutral, m);
-    ASSERT_EQ(t.shapes.size(), b.shapes.size());
-    for (std::size_t k = 0; k < b.shapes.size(); ++k) {
-      EXPECT_EQ(t.shapes[k].name, b.shapes[k].name);
-      EXPECT_LT(worst(t.shapes[k].D, b.shapes[k].D), 1e-6) << int(m) << " " << b.shapes[k].name;
+  for (double mu : {0.0, transfer::TransferOptions{}.smoothing}) {
+    const auto want = smoothed_shapes(b, mu);
+    for (auto m : {transfer::Method::bbox, transfer::Method::deformation}) {
+      const auto t = transfer::transfer_shapes(b, b.neutral, {m, mu});
+      ASSERT_EQ(t.shapes.size(), b.shapes.size());
+      for (std::size_t k = 0; k < b.shapes.size(); ++k) {
+        EXPECT_EQ(t.shapes[k].name, b.shapes[k].name);
+        EXPECT_LT(worst(t.shapes[k].D, want[k]), 1e-6) << int(m) << " mu " << mu << " " << b.shapes[k].name;
+      }
     }
   }
 }
@@ -34,16 +51,47 @@ TEST(Transfer, OntoAScaledRotatedCopyGivesScaledRotatedShapes) {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.2, 1, -0.3).normalized()).toRotationMatrix();
   Mesh copy = b.neutral;
   copy.V = ((s * b.neutral.V * R.transpose()).rowwise() + Eigen::RowVector3d(100, -20, 7));
-  for (auto m : {transfer::Method::bbox, transfer::Method::deformation}) {
-    const auto t = transfer::transfer_shapes(b, copy, m);
-    for (std::size_t k = 0; k < b.shapes.size(); ++k)
-      EXPECT_LT(worst(t.shapes[k].D, s * b.shapes[k].D * R.transpose()), 1e-6) << int(m) << " " << b.shapes[k].name;
+  for (double mu : {0.0, transfer::TransferOptions{}.smoothing}) {
+    const auto want = smoothed_shapes(b, mu);
+    for (auto m : {transfer::Method::bbox, transfer::Method::deformation}) {
+      const auto t = transfer::transfer_shapes(b, copy, {m, mu});
+      for (std::size_t k = 0; k < b.shapes.size(); ++k)
+        EXPECT_LT(worst(t.shapes[k].D, s * want[k] * R.transpose()), 1e-6) << int(m) << " mu " << mu << " " << b.shapes[k].name;
+    }
   }
   // Units: the same copy in cm gets its shapes in cm.
   copy.V /= 10;
   copy.units = "cm";
   const auto t = transfer::transfer_shapes(b, copy, transfer::Method::deformation);
-  EXPECT_LT(worst(t.shapes[0].D, s * b.shapes[0].D * R.transpose() / 10), 1e-7);
+  EXPECT_LT(worst(t.shapes[0].D, s * smoothed_shapes(b, transfer::TransferOptions{}.smoothing)[0] * R.transpose() / 10), 1e-7);
+}
+
+TEST(Transfer, TheBasesNoiseDoesNotReachTheResult) {
+  // The sample rig's shapes with 0.3 mm of noise per axis at every vertex (a capture's range
+  // noise), moved onto a wider face: with the default smoothing the result is the clean shapes'
+  // transfer to well under the noise, and as smooth as they are; without it the noise comes along.
+  rig::Rig noisy = test::sample_rig();
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.3);
+  for (auto& s : noisy.shapes)
+    for (Eigen::Index i = 0; i < s.D.size(); ++i) s.D.data()[i] += noise(rng);
+  Mesh other = noisy.neutral;
+  other.V.col(0) *= 1.15;
+  const auto clean = transfer::transfer_shapes(test::sample_rig(), other, {transfer::Method::deformation, 0});
+  const auto raw = transfer::transfer_shapes(noisy, other, {transfer::Method::deformation, 0});
+  const auto smooth = transfer::transfer_shapes(noisy, other, transfer::Method::deformation);
+  const auto L = geometry::uniform_laplacian(other.F, other.V.rows());
+  for (std::size_t k = 0; k < clean.shapes.size(); ++k) {
+    const double err_raw = (raw.shapes[k].D - clean.shapes[k].D).rowwise().norm().mean();
+    const double err = (smooth.shapes[k].D - clean.shapes[k].D).rowwise().norm().mean();
+    const double r_clean = geometry::laplacian_norms(L, clean.shapes[k].D).mean();
+    const double r = geometry::laplacian_norms(L, smooth.shapes[k].D).mean();
+    EXPECT_GT(err_raw, 0.3) << clean.shapes[k].name;
+    EXPECT_LT(err, 0.2) << clean.shapes[k].name << " (noise 0.52 mm per vertex, raw transfer off by " << err_raw << ")";
+    EXPECT_LT(r, 1.5 * r_clean + 0.01) << clean.shapes[k].name;
+    // The report says it.
+    EXPECT_NEAR(smooth.report["roughness_mm"][clean.shapes[k].name]["transferred"].get<double>(), r, 1e-9);
+  }
 }
 
 TEST(Transfer, DeformationLeavesStillWhatTheShapeDoesNotMove) {
@@ -95,6 +143,6 @@ TEST(TransferCli, ScanWithLandmarksAndRigTargets) {
   EXPECT_NE(r.output.find("--landmarks"), std::string::npos) << r.output;
   r = test::run_cli("transfer " + q(dir / "base.glb") + " --to " + q(dir / "own.glb") + " --method magic -o " +
                     q(dir / "x.glb"));
-  EXPECT_NE(r.output.find("deformation, bbox or none"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("deformation, bbox, copy or none"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "x.glb"));
 }

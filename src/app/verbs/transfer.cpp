@@ -24,7 +24,10 @@ namespace fs = std::filesystem;
 int run_transfer(const TransferArgs& a) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  const transfer::Method method = transfer::parse_method(a.method);
+  transfer::TransferOptions options;
+  options.method = transfer::parse_method(a.method);
+  options.smoothing = a.smoothing;
+  options.anchor = a.anchor;
   const rig::Rig base = rig::read_rig(a.base);
   if (base.shapes.empty()) throw file_error(a.base, "has no shapes to transfer");
   rig::Rig target;
@@ -62,7 +65,7 @@ int run_transfer(const TransferArgs& a) {
     report["target"] = "corresponded from the scan";
     report["correspondence"] = correspond_report(c);
   }
-  transfer::TransferResult t = naming_file(a.to, [&] { return transfer::transfer_shapes(base, target.neutral, method); });
+  transfer::TransferResult t = naming_file(a.to, [&] { return transfer::transfer_shapes(base, target.neutral, options); });
   // A rig keeps its own shapes and gains the base's others.
   int kept = 0;
   for (auto& s : t.shapes) {
