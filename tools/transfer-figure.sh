@@ -16,13 +16,13 @@ tools/real-scans.sh "$W/scans" >/dev/null
 [ -f "$W/base.glb" ] || build/facerig build --quiet ../shared/data/sim-dev/ict-s001 -o "$W/base.glb" >/dev/null
 rows=()
 for t in flame lee-perry-smith; do
-  scan=$(ls "$W/scans/$t"/neutral.{obj,ply} 2>/dev/null | head -1)
+  scan="$W/scans/$t/neutral.obj"; [ -f "$scan" ] || scan="$W/scans/$t/neutral.ply"
   units=(); [ "$t" = flame ] && units=(--units m)
   for v in "bbox:--method bbox --smoothing 0" "before:--method deformation --smoothing 0 --anchor 0" "now:--method deformation"; do
     name=${v%%:*} args=${v#*:}
     build/facerig transfer --quiet "$W/base.glb" --to "$scan" --landmarks "$W/scans/$t/neutral.landmarks.json" "${units[@]}" \
       $args -o "$W/$t.$name.glb" >/dev/null
-    build/facerig render --quiet "$W/$t.$name.glb" --sheet shapes --shapes "$SHAPES" --size 300x360 -o "$W/$t.$name.png" >/dev/null
+    build/facerig render --quiet "$W/$t.$name.glb" --sheet shapes --shapes "$SHAPES" --size 240x290 -o "$W/$t.$name.png" >/dev/null
     rows+=("$W/$t.$name.png:$t, $name")
   done
 done
@@ -40,6 +40,6 @@ for im, label in ims:
     sheet.paste(im, (150, y))
     d.text((8, y + im.height // 2), label, fill="black")
     y += im.height
-sheet.save(out)
+sheet.quantize(96).save(out, optimize=True)  # a palette keeps the docs small
 print("wrote", out)
 PY

@@ -146,7 +146,11 @@ Image figure_sheet(const rig::Rig& rig, SheetKind kind, const SheetOptions& o) {
       cell = r.draw(cam, {}, d, &seg);
     }
     paste(sheet, cell, x, y);
-    const std::string name = s.name + format("  (max %.1f ", s.D.rowwise().norm().maxCoeff()) + units + ")";
+    // In mm whatever the rig's units (a rig in metres printed "max 0.0 m").
+    const double biggest = s.D.rowwise().norm().maxCoeff();
+    const std::string name = s.name + (rig.neutral.units.empty()
+                                           ? format("  (max %.1f units)", biggest)
+                                           : format("  (max %.1f mm)", biggest * metres_per_unit(units) * 1000));
     draw_text(sheet, x + (cw - text_width(name, label * 0.8f)) / 2, y + ch + int(label * 1.1f), name, label * 0.8f, kInk);
   }
   if (kind == SheetKind::heatmap) {
