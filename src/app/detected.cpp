@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/error.h"
+
 namespace facerig::app {
 namespace fs = std::filesystem;
 
@@ -13,6 +15,20 @@ std::pair<int, nlohmann::json> confidences(const reconstruct::DetectResult& r) {
     conf[std::string(landmarks::names()[std::size_t(k)])] = std::round(r.confidence[std::size_t(k)] * 1000) / 1000;
   }
   return {low_i, conf};
+}
+
+nlohmann::json verdict_json(const reconstruct::DetectVerdict& v) {
+  nlohmann::json check = nlohmann::json::array();
+  for (int k : v.check) check.push_back(landmarks::names()[std::size_t(k)]);
+  return {{"sure", v.sure}, {"reasons", v.reasons}, {"check", check}};
+}
+
+std::string unsure_message(const reconstruct::DetectVerdict& v, const fs::path& file) {
+  std::string why;
+  for (std::size_t i = 0; i < v.reasons.size(); ++i) why += (i ? "; " : "") + v.reasons[i];
+  return "landmarks detect: not sure, check " + reconstruct::check_list(v) + " (" + why + "). The points are in " +
+         file.string() + ": look at them (facerig render SCAN --landmarks " + file.filename().string() +
+         ") and mend them in the studio's landmark tool";
 }
 
 void write_detected(const fs::path& out, const reconstruct::DetectResult& r, const fs::path& model, const fs::path& mesh) {
@@ -30,9 +46,15 @@ landmarks::Landmarks SubjectDetector::operator()(const std::string& name, const 
   }
   write_detected(out, r, model_path, mesh_file);
   const int low_i = confidences(r).first;
-  const std::lock_guard<std::mutex> g(lock);
-  report[name] = {{"file", out.string()}, {"fit_rms", r.fit_rms}, {"ms", r.ms},
-                  {"least_sure", landmarks::names()[std::size_t(low_i)]}, {"least_confidence", r.confidence[std::size_t(low_i)]}};
+  const reconstruct::DetectVerdict verdict = reconstruct::judge_detection(r);
+  {
+    const std::lock_guard<std::mutex> g(lock);
+    report[name] = {{"file", out.string()}, {"fit_rms", r.fit_rms}, {"ms", r.ms},
+                    {"least_sure", landmarks::names()[std::size_t(low_i)]}, {"least_confidence", r.confidence[std::size_t(low_i)]},
+                    {"verdict", verdict_json(verdict)}};
+  }
+  if (!verdict.sure && !accept_unsure)
+    throw UnsureError(source + ": " + unsure_message(verdict, out) + "; then name the file in subject.json, or pass --accept-unsure");
   return r.landmarks;
 }
 

@@ -10,6 +10,7 @@
 #include "geometry/mesh_query.h"
 #include "landmarks/facerig48.h"
 #include "reconstruct/detect.h"
+#include "reconstruct/detect_verdict.h"
 #include "reconstruct/model.h"
 
 namespace facerig::app {
@@ -17,6 +18,13 @@ namespace facerig::app {
 /// The least sure point's index, and the confidences (rounded to 0.001) by point name, as a
 /// landmark file keeps them.
 std::pair<int, nlohmann::json> confidences(const reconstruct::DetectResult& r);
+
+/// The verdict as reports keep it: sure, reasons, the points to check by name.
+nlohmann::json verdict_json(const reconstruct::DetectVerdict& v);
+
+/// "landmarks detect: not sure, check POINTS (REASONS); the points are in FILE: ..." (what the
+/// CLI says with exit status 3).
+std::string unsure_message(const reconstruct::DetectVerdict& v, const std::filesystem::path& file);
 
 /// Writes the detected points to `out` (facerig-48 JSON) with the model, the mesh and the
 /// confidences.
@@ -29,6 +37,7 @@ void write_detected(const std::filesystem::path& out, const reconstruct::DetectR
 struct SubjectDetector {
   reconstruct::FaceModel model;
   std::filesystem::path model_path, out_dir;
+  bool accept_unsure = false;  // else a capture whose verdict is "not sure" stops the build (UnsureError)
   std::mutex lock;
   nlohmann::json report = nlohmann::json::object();  // by capture name (sorted: tasks finish in any order)
 

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   fi->add_flag("--quiet", from.quiet, "No progress output");
   CheckLandmarksArgs check;
   DetectLandmarksArgs det;
-  auto* de = lm->add_subcommand("detect", "Find the 48 landmarks on a raw scan without clicks: a face model fitted to it (a coarse pose from the geometry, then pose, shape and expression fitted together)");
+  auto* de = lm->add_subcommand("detect", "Find the 48 landmarks on a raw scan without clicks: a face model fitted to it (a coarse pose from the geometry, then pose, shape and expression fitted together). Exit status 3 when the fit doubts its result (\"not sure, check POINTS\"): the file is written all the same, to look at and mend");
   de->add_option("scan", det.scan, "The scan (.ply .obj .glb)")->required();
   de->add_option("--model", det.model, "A face model in template topology (facerig model import / model build)")->required();
   de->add_option("--units", det.units, "The scan's units when its file does not say (mm, cm, dm, m), or auto: unknown (overriding the file), the face's size is searched for");
@@ -94,7 +94,8 @@ int main(int argc, char** argv) {
   bu->add_option("-o,--output", build.out, "Rig to write (.glb)")->required();
   bu->add_option("--report", build.report, "Write a JSON report (per capture: correspondence, motion removed, sizes)");
   bu->add_flag("--trust-landmarks", build.trust_landmarks, "Every landmark as given (with --method project: pinned, the seed paper)");
-  bu->add_flag("--detect-landmarks", build.detect_landmarks, "Captures without a landmark file get landmarks found automatically (facerig landmarks detect; needs --model); they are written beside the rig, in OUT-landmarks/");
+  bu->add_flag("--detect-landmarks", build.detect_landmarks, "Captures without a landmark file get landmarks found automatically (facerig landmarks detect; needs --model); they are written beside the rig, in OUT-landmarks/. A detection the fit doubts stops the build (exit 3) unless --accept-unsure");
+  bu->add_flag("--accept-unsure", build.accept_unsure, "--detect-landmarks: go on with detected landmarks whose verdict is \"not sure\"");
   bu->add_option("--model", build.model, "--detect-landmarks: the face model to fit (facerig model import / model build)");
   bu->add_option("--method", build.method, "Correspondence of the expressions: track (from the neutral) or project (each scan on its own, the seed paper)")
       ->check(CLI::IsMember({"track", "project"}))
@@ -141,7 +142,8 @@ int main(int argc, char** argv) {
   tr->add_option("base", tra.base, "Base rig (.glb)")->required();
   tr->add_option("--to", tra.to, "The target: a neutral scan (with --landmarks), a mesh in template topology, or a rig (it keeps its shapes)")->required();
   auto* tr_lm = tr->add_option("--landmarks", tra.landmarks, "facerig-48 landmarks of a raw neutral scan given to --to");
-  tr->add_flag("--detect-landmarks", tra.detect_landmarks, "--to is a raw scan without landmarks: find them automatically (needs --model)")->excludes(tr_lm);
+  tr->add_flag("--detect-landmarks", tra.detect_landmarks, "--to is a raw scan without landmarks: find them automatically (needs --model); a detection the fit doubts stops here (exit 3) unless --accept-unsure")->excludes(tr_lm);
+  tr->add_flag("--accept-unsure", tra.accept_unsure, "--detect-landmarks: go on with detected landmarks whose verdict is \"not sure\"");
   tr->add_option("--model", tra.model, "--detect-landmarks: the face model to fit (facerig model import / model build)");
   tr->add_option("--method", tra.method, "deformation (Sumner & Popovic, anchored), bbox (the paper's eqs. 4-6), copy (the displacements as they are) or none (zero shapes, a baseline)")->capture_default_str();
   tr->add_option("--smoothing", tra.smoothing, "Low-pass strength for the base's shapes before transfer (0: as they are): the base's scan noise is not its expression")->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -262,6 +264,9 @@ int main(int argc, char** argv) {
     if (*rc) return run_reconstruct(rec);
     if (*su) return run_studio(stu);
     if (*dm) return run_demo(demo);
+  } catch (const facerig::UnsureError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 3;
   } catch (const facerig::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -67,6 +67,7 @@ struct BuildArgs {
   std::filesystem::path subject, out, report;
   std::vector<std::filesystem::path> average;  // subject folders or rig GLBs to average
   bool detect_landmarks = false;  // captures without landmarks get detected ones (needs model)
+  bool accept_unsure = false;     // go on when a detection's verdict is "not sure"
   std::filesystem::path model;
   bool trust_landmarks = false;
   std::string method = "track";  // track or project (correspond_subject)
@@ -111,6 +112,7 @@ int run_caricature(const CaricatureArgs& args);
 struct TransferArgs {
   std::filesystem::path base, to, landmarks, out, report;
   bool detect_landmarks = false;  // --to is a raw scan whose landmarks are detected (needs model)
+  bool accept_unsure = false;     // go on when the detection's verdict is "not sure"
   std::filesystem::path model;
   std::string method = "deformation";
   double smoothing = transfer::TransferOptions{}.smoothing, anchor = transfer::TransferOptions{}.anchor;

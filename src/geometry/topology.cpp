@@ -55,3 +55,30 @@ std::vector<std::array<int, 2>> border_edges(const Eigen::MatrixXi& F) {
 }
 
 }  // namespace facerig::geometry
+
+namespace facerig::geometry {
+
+std::vector<int> connected_components(const Eigen::MatrixXi& F, Eigen::Index n) {
+  // Union-find with path halving.
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) parent[std::size_t(i)] = int(i);
+  auto find = [&](int a) {
+    while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
+    return a;
+  };
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 2; ++k) {
+      const int a = find(F(f, k)), b = find(F(f, k + 1));
+      if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+    }
+  std::vector<int> id(static_cast<std::size_t>(n), -1), out(static_cast<std::size_t>(n));
+  int next = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int r = find(int(i));
+    if (id[std::size_t(r)] < 0) id[std::size_t(r)] = next++;
+    out[std::size_t(i)] = id[std::size_t(r)];
+  }
+  return out;
+}
+
+}  // namespace facerig::geometry

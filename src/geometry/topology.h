@@ -36,3 +36,16 @@ Borders find_borders(const Eigen::MatrixXi& F, Eigen::Index n_vertices);
 std::vector<std::array<int, 2>> border_edges(const Eigen::MatrixXi& F);
 
 }  // namespace facerig::geometry
+
+namespace facerig::geometry {
+
+/// The connected pieces of a mesh (vertices joined by a triangle's edges): a component id per
+/// vertex, 0.. in order of each piece's first vertex; a vertex in no triangle is its own piece.
+///
+/// Inputs:
+///   F  #F by 3 vertex ids
+///   n_vertices  #V
+/// Returns #V ids.
+std::vector<int> connected_components(const Eigen::MatrixXi& F, Eigen::Index n_vertices);
+
+}  // namespace facerig::geometry

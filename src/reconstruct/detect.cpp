@@ -17,6 +17,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include "core/error.h"
+#include "geometry/laplacian.h"
 #include "geometry/nearest_points.h"
 #include "geometry/normals.h"
 #include "geometry/topology.h"
@@ -51,6 +52,7 @@ struct ScanView {
   std::unique_ptr<geometry::NearestPoints> nearest;
   std::vector<Eigen::Index> sample;  // every 15th vertex off the border, for scan-to-model matches
   Eigen::MatrixXd sample_normal;     // their unit normals (area-weighted)
+  std::vector<int> sample_piece;     // their connected piece of the scan
   const Eigen::MatrixXd& V() const { return surface.V(); }
 
   explicit ScanView(const geometry::MeshQuery& s) : surface(s) {
@@ -73,6 +75,8 @@ struct ScanView {
       if (!border_vertex[std::size_t(used[i])] && vertex_normal.row(used[i]).norm() > 0) sample.push_back(used[i]);
     sample_normal.resize(Eigen::Index(sample.size()), 3);
     for (std::size_t i = 0; i < sample.size(); ++i) sample_normal.row(Eigen::Index(i)) = vertex_normal.row(sample[i]);
+    const std::vector<int> piece = geometry::connected_components(F, V.rows());
+    for (const Eigen::Index v : sample) sample_piece.push_back(piece[std::size_t(v)]);
   }
   bool on_border(const geometry::SurfacePoint& sp) const {
     constexpr double eps = 1e-6;
@@ -263,8 +267,20 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
         to[j] = int(k);
       });
       const double cut = trim_cut(d, factor, unit).first;
+      // Only the piece of the scan the face is on pulls: a neck or shoulders the scanner saw
+      // apart from the face (a laser shadow under the jaw), ears and hair fragments would drag
+      // the chin or the outline onto themselves (ict-s003's neutral: the upright fit put the chin
+      // on the neck, the face 14 % too large, and lost to an upside-down one, 120 mm off; with
+      // this the upright one wins, though still 19 mm off). The face's piece: where most of the
+      // scan points near the model lie.
+      std::unordered_map<int, int> votes;
       for (std::size_t j = 0; j < d.size(); ++j)
-        if (d[j] >= 0 && d[j] <= cut) {
+        if (d[j] >= 0 && d[j] <= cut) ++votes[scan.sample_piece[j]];
+      int face_piece = -1, most = 0;
+      for (const auto& [piece, count] : votes)
+        if (count > most) most = count, face_piece = piece;
+      for (std::size_t j = 0; j < d.size(); ++j)
+        if (d[j] >= 0 && d[j] <= cut && scan.sample_piece[j] == face_piece) {
           rows.push_back(to[j]);
           target.push_back(scan.V().row(scan.sample[j]).transpose());
           normal.push_back(scan.sample_normal.row(Eigen::Index(j)).transpose());
@@ -514,6 +530,25 @@ std::vector<FitState> distinct_candidates(const std::vector<FitState>& starts, c
   return candidates;
 }
 
+// How rough the scan is on its own: the median distance, along the vertex normal, of a vertex
+// from the mean of its ring (interior vertices with five or more neighbours). On a smooth
+// surface sampled finely this is the scanner's noise (about 0.6 sigma): sim-dev's scans 0.12,
+// the sample scans 0.08 (scan units, mm).
+double scan_roughness(const Mesh& scan) {
+  const std::vector<std::vector<int>> rings = geometry::unique_rings(scan.F, scan.V.rows());
+  const Eigen::MatrixXd N = geometry::vertex_normals(scan.V, scan.F);
+  std::vector<double> d;
+  d.reserve(std::size_t(scan.V.rows()));
+  for (Eigen::Index i = 0; i < scan.V.rows(); ++i) {
+    const auto& r = rings[std::size_t(i)];
+    if (r.size() < 5 || N.row(i).squaredNorm() == 0) continue;
+    Eigen::RowVector3d m = Eigen::RowVector3d::Zero();
+    for (int j : r) m += scan.V.row(j);
+    d.push_back(std::abs((scan.V.row(i) - m / double(r.size())).dot(N.row(i))));
+  }
+  return d.empty() ? 0.0 : median(d);
+}
+
 // Each candidate's fit works in the size it assumes; scores compare in model units.
 double model_score(const FitState& st) { return st.score / st.unit; }
 
@@ -613,10 +648,12 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
                 (scan.units.empty() ? 1e-3 : metres_per_unit(scan.units));  // model units -> scan units
   const Mesh& mean = model.mean;
   const ScanView view(surface);
+  r.scan_roughness = scan_roughness(scan);
   r.ms_phase[0] = since();
   const ModelReference ref = model_reference(model);
   const ScanAxes axes = scan_axes(scan, view);
   if (o.estimate_scale) unit = unit_from_spread(axes, mean, source);
+  else r.units_scale = unit;
   const SampledModel sm = sample_model(mean, modes, K_id, o.sample_step);
   const SampledModel coarse_sm = sm.every(4);  // the coarse search and the short fits need far fewer points
 

@@ -35,6 +35,8 @@ struct DetectResult {
   Eigen::MatrixXd ibug68;                  // 68 by 3: its iBUG points snapped to the scan (row k: number k + 1)
   Eigen::Matrix3d face_axes = Eigen::Matrix3d::Identity();  // columns: the subject's left, up, out (scan frame)
   double face_size = 0;                    // h (nose bridge to chin) of the fitted face, scan units
+  double units_scale = 0;                  // the pose scale the units imply (0: the size was searched for)
+  double scan_roughness = 0;               // median |(v - mean of its ring) . n| over the scan (its noise, scan units)
   double fit_rms = 0;                      // trimmed RMS distance model -> scan (scan units)
   int start = -1;                          // which candidate won
   double ms = 0;

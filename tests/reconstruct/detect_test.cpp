@@ -14,6 +14,7 @@
 #include "io/subject.h"
 #include "reconstruct/detect.h"
 #include "reconstruct/detect_texture.h"
+#include "reconstruct/detect_verdict.h"
 #include "reconstruct/model.h"
 #include "test_support.h"
 
@@ -119,15 +120,19 @@ TEST(DetectLandmarks, CliWritesALandmarkFileWithConfidencesAndRefusesWhatItCanno
   reconstruct::write_model(dir / "model.glb", people_model());
   const fs::path scan = test::sample_subject(4) / "neutral.ply";
   const std::string base = "landmarks detect '" + scan.string() + "' --model '" + (dir / "model.glb").string() + "'";
+  // A model of three people cannot lie as close on a fourth as a full model would (0.35 mm RMS,
+  // 0.0030 h): the verdict is "not sure" (exit 3), and the file is written all the same; its
+  // points are in fact within 2.5 mm.
   auto r = test::run_cli(base + " -o '" + (dir / "lm.json").string() + "' --report '" + (dir / "r.json").string() + "' --quiet");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("landmarks detect: not sure, check "), std::string::npos) << r.output;
   const auto lm = landmarks::read_landmarks(dir / "lm.json");
   EXPECT_LT(errors(lm, person4().truth).first, 2.5);
   r = test::run_cli("landmarks check '" + (dir / "lm.json").string() + "' '" + scan.string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   // --use-texture on a textured scan reports what it moved; on a scan without a texture it is refused.
   r = test::run_cli(base + " --use-texture -o '" + (dir / "tex.json").string() + "' --report '" + (dir / "tex.r.json").string() + "' --quiet");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, 3) << r.output;
   EXPECT_TRUE(nlohmann::json::parse(read_file(dir / "tex.r.json")).contains("texture"));
   EXPECT_LT(errors(landmarks::read_landmarks(dir / "tex.json"), person4().truth).first, 2.5);
   Mesh bare;
@@ -142,6 +147,80 @@ TEST(DetectLandmarks, CliWritesALandmarkFileWithConfidencesAndRefusesWhatItCanno
   EXPECT_NE(r.exit_code, 0);
   EXPECT_FALSE(fs::exists(dir / "t.json"));
   EXPECT_FALSE(fs::exists(dir / "m.json"));
+}
+
+TEST(DetectVerdict, LimitsOnAResultMadeByHand) {
+  reconstruct::DetectResult r;
+  r.face_size = 100;
+  r.fit_rms = 0.2;  // 0.002 h: a close fit
+  r.units_scale = 1;
+  r.pose.scale = 1.01;
+  r.local_rms.fill(0.1);
+  r.local_rms[5] = 0.7;  // 0.007 h: that point is named
+  auto v = reconstruct::judge_detection(r);
+  EXPECT_TRUE(v.sure);
+  ASSERT_EQ(v.check.size(), 1u);
+  EXPECT_EQ(v.check[0], 5);
+  r.fit_rms = 0.3;  // 0.003 h
+  v = reconstruct::judge_detection(r);
+  EXPECT_FALSE(v.sure);
+  ASSERT_EQ(v.reasons.size(), 1u);
+  EXPECT_NE(v.reasons[0].find("from the scan"), std::string::npos) << v.reasons[0];
+  r.scan_roughness = 0.2;  // a noisier scanner: 2.2 x 0.2 = 0.44 allowed
+  EXPECT_TRUE(reconstruct::judge_detection(r).sure);
+  r.scan_roughness = 0;
+  EXPECT_EQ(v.check.size(), std::size_t(landmarks::kCount));  // the whole fit in doubt: every point, worst first
+  EXPECT_EQ(v.check[0], 5);
+  EXPECT_NE(reconstruct::check_list(v).find("every point (worst "), std::string::npos);
+  r.fit_rms = 0.2;
+  r.pose.scale = 1.3;  // the issue's runaway: 30 % larger than the units say
+  v = reconstruct::judge_detection(r);
+  EXPECT_FALSE(v.sure);
+  EXPECT_NE(v.reasons.at(0).find("30 % larger"), std::string::npos) << v.reasons[0];
+  r.units_scale = 0;  // the size was searched for: no size to hold it to
+  EXPECT_TRUE(reconstruct::judge_detection(r).sure);
+}
+
+TEST(DetectVerdict, AFaceNoModelCanFitIsNotSureAndTheFileIsStillWritten) {
+  // Person 4 stretched 1.35 times along the face's height: a face the three-person model cannot
+  // make. The fit may land near the features, but it cannot lie on the scan: the CLI says "not
+  // sure" with exit status 3, names the points to check, and writes the file all the same.
+  const fs::path dir = test::scratch("detect-verdict");
+  reconstruct::write_model(dir / "model.glb", people_model());
+  Mesh m = person4().mesh;
+  const double cy = m.V.col(1).mean();
+  m.V.col(1) = ((m.V.col(1).array() - cy) * 1.35 + cy).matrix();
+  io::write_mesh(dir / "long.ply", m);
+  auto r = test::run_cli("landmarks detect '" + (dir / "long.ply").string() + "' --model '" + (dir / "model.glb").string() +
+                         "' -o '" + (dir / "lm.json").string() + "' --report '" + (dir / "r.json").string() + "' --quiet");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("landmarks detect: not sure, check "), std::string::npos) << r.output;
+  ASSERT_TRUE(fs::exists(dir / "lm.json"));
+  EXPECT_EQ(landmarks::read_landmarks(dir / "lm.json").P.rows(), landmarks::kCount);
+  const auto rep = nlohmann::json::parse(read_file(dir / "r.json"));
+  EXPECT_FALSE(rep["verdict"]["sure"].get<bool>());
+  EXPECT_FALSE(rep["verdict"]["check"].empty());
+}
+
+TEST(DetectVerdict, SureOnAScanItFitsNotSureOnOneItGotWrong) {
+  // The scanner of the held-out checks (sim-dev, ICT-FaceKit's model with its expressions):
+  // ict-s001's neutral is found to 0.8 mm and judged sure; ict-s003's (bald, the head tilted
+  // back, the neck scanned apart from the face) is placed a feature low, 19 mm off, and judged
+  // not sure.
+  const fs::path shared = test::shared_data();
+  if (shared.empty() || !fs::exists(shared / "ict" / "expressions") || !fs::exists(shared / "sim-dev" / "ict-s003"))
+    GTEST_SKIP() << "needs ../shared/data (ict and sim-dev/ict-s003)";
+  const fs::path dir = test::scratch("detect-verdict-sim");
+  auto r = test::run_cli("model import --ict '" + (shared / "ict").string() + "' --expressions '" +
+                         (shared / "ict" / "expressions").string() + "' --max-modes 100 --quiet -o '" + (dir / "ict.glb").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const auto& [subject, sure] : {std::pair<const char*, bool>{"ict-s001", true}, {"ict-s003", false}}) {
+    const fs::path scan = shared / "sim-dev" / subject / "neutral.ply";
+    r = test::run_cli("landmarks detect '" + scan.string() + "' --model '" + (dir / "ict.glb").string() + "' -o '" +
+                      (dir / (std::string(subject) + ".json")).string() + "' --quiet");
+    EXPECT_EQ(r.exit_code, sure ? 0 : 3) << subject << ": " << r.output;
+    EXPECT_TRUE(fs::exists(dir / (std::string(subject) + ".json")));
+  }
 }
 
 TEST(DetectLandmarks, ModelExpressionsFromRigsAreTurnedIntoTheModelsFrame) {
@@ -173,8 +252,14 @@ TEST(DetectLandmarks, BuildFindsTheLandmarksOfScansWithoutFilesAndGivesTheSameRi
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("--model"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
+  // The three-person model's verdict on person 4 is "not sure" (see the CLI test): the build
+  // stops (exit 3), naming the file to mend and --accept-unsure, and writes no rig.
+  r = test::run_cli("build '" + dir.string() + "' --detect-landmarks --model '" + model.string() + "' -o '" + out.string() + "' --quiet");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("--accept-unsure"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
   r = test::run_cli("build '" + dir.string() + "' --detect-landmarks --model '" + model.string() + "' -o '" + out.string() +
-                    "' --report '" + (dir / "r.json").string() + "' --quiet");
+                    "' --report '" + (dir / "r.json").string() + "' --accept-unsure --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // Each capture's points are written beside the rig, close to the given ones.
   const fs::path given = test::sample_subject(4);
@@ -196,6 +281,7 @@ TEST(DetectLandmarks, BuildFindsTheLandmarksOfScansWithoutFilesAndGivesTheSameRi
   }
   const auto report = nlohmann::json::parse(read_file(dir / "r.json"));
   EXPECT_EQ(report["detected_landmarks"].size(), 7u);
+  EXPECT_FALSE(report["detected_landmarks"]["neutral"]["verdict"]["sure"].get<bool>());
 }
 
 TEST(DetectLandmarks, TransferFindsTheTargetScansLandmarks) {
@@ -203,10 +289,15 @@ TEST(DetectLandmarks, TransferFindsTheTargetScansLandmarks) {
   reconstruct::write_model(model, people_model());
   rig::write_rig(base, test::sample_rig(1));
   const fs::path scan = test::sample_subject(4) / "neutral.ply";
+  // "Not sure" with the three-person model: no rig, the points written; --accept-unsure goes on.
   auto r = test::run_cli("transfer '" + base.string() + "' --to '" + scan.string() + "' --detect-landmarks --model '" +
                          model.string() + "' -o '" + (dir / "t.glb").string() + "' --quiet");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "t.glb"));
   EXPECT_TRUE(fs::exists(dir / "t.landmarks.json"));
+  r = test::run_cli("transfer '" + base.string() + "' --to '" + scan.string() + "' --detect-landmarks --model '" +
+                    model.string() + "' -o '" + (dir / "t.glb").string() + "' --accept-unsure --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   r = test::run_cli("transfer '" + base.string() + "' --to '" + scan.string() + "' --landmarks '" +
                     (test::sample_subject(4) / "neutral.landmarks.json").string() + "' -o '" + (dir / "g.glb").string() + "' --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -73,6 +73,7 @@ int run_build(const BuildArgs& a) {
     detector = std::make_shared<SubjectDetector>();
     detector->model = read_template_model(a.model);
     detector->model_path = a.model;
+    detector->accept_unsure = a.accept_unsure;
     detector->out_dir = a.out.parent_path() / (a.out.stem().string() + "-landmarks");
     s.detect_landmarks = [detector](const std::string& name, const fs::path& file, const Mesh& m, const geometry::MeshQuery& q,
                                     const std::string& source) { return (*detector)(name, file, m, q, source); };

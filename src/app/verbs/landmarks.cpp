@@ -15,6 +15,7 @@
 #include "landmarks/ibug68.h"
 #include "reconstruct/detect.h"
 #include "reconstruct/detect_texture.h"
+#include "reconstruct/detect_verdict.h"
 
 namespace facerig::app {
 namespace fs = std::filesystem;
@@ -91,6 +92,7 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
     std::printf("texture: %d of the 8 lip and eyelid points moved\n", t.refined);
   }
   const int low_i = confidences(r).first;
+  const reconstruct::DetectVerdict verdict = reconstruct::judge_detection(r);
   write_detected(a.out, r, a.model, a.scan);
   std::printf("detected 48 landmarks in %.0f ms: fit %.3g RMS (scan units), scale %.3f, turned %.1f deg; least sure: %s (%.2f)\n",
               r.ms, r.fit_rms, r.pose.scale, r.pose.rotation_degrees(), std::string(landmarks::names()[std::size_t(low_i)]).c_str(),
@@ -113,12 +115,16 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
     for (int k = 0; k < landmarks::kCount; ++k)
       j["points"][std::string(landmarks::names()[std::size_t(k)])] = {{"confidence", r.confidence[std::size_t(k)]}, {"local_rms", r.local_rms[std::size_t(k)]}};
     if (a.use_texture) j["texture"] = texture_report;
+    j["face_size"] = r.face_size;
+    j["verdict"] = verdict_json(verdict);
     // The fitted model's iBUG-68 points on the scan, keyed by iBUG number (scan units).
     for (int i = 0; i < 68; ++i)
       if (r.ibug68.row(i).allFinite()) j["ibug68"][std::to_string(i + 1)] = {r.ibug68(i, 0), r.ibug68(i, 1), r.ibug68(i, 2)};
     written.report(a.report, j);
   }
-  return written.print();
+  const int status = written.print();
+  if (!verdict.sure) throw UnsureError(unsure_message(verdict, a.out));
+  return status;
 }
 
 
