@@ -22,4 +22,4 @@ print(f'detections {n}: sure {sum(t[6] for t in tab)}, goal met on the seen poin
 for m in ['ict','sfm']:
   for s in ['ict-s001','ict-s002','ict-s003','sfm-s001','spacetime-s001']:
     rows=[t for t in tab if t[0]==s and t[2]==m]
-    print(f'| {s} | {m} | '+' | '.join(f"{t[1]} {t[3]:.2f}/{t[4]:.1f} {'sure' if t[6] else '**not sure**'}" for t in rows)+' |')
+    print(f'| {s} | {m.upper()} | '+'; '.join(f"{t[1]} {t[3]:.2f}/{t[4]:.1f} {'sure' if t[6] else '**not sure**'}" for t in rows)+' |')
