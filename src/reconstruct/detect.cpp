@@ -52,6 +52,7 @@ struct ScanView {
   std::unique_ptr<geometry::NearestPoints> nearest;
   std::vector<Eigen::Index> sample;  // every 15th vertex off the border, for scan-to-model matches
   Eigen::MatrixXd sample_normal;     // their unit normals (area-weighted)
+  Eigen::MatrixXd used_normal;       // unit vertex normals of `used` (rows of `nearest`)
   std::vector<int> sample_piece;     // their connected piece of the scan
   const Eigen::MatrixXd& V() const { return surface.V(); }
 
@@ -71,6 +72,8 @@ struct ScanView {
     for (std::size_t i = 0; i < used.size(); ++i) P.row(Eigen::Index(i)) = V.row(used[i]);
     nearest = std::make_unique<geometry::NearestPoints>(P);
     const Eigen::MatrixXd vertex_normal = geometry::vertex_normals(V, F);  // unit; zero where unused
+    used_normal.resize(Eigen::Index(used.size()), 3);
+    for (std::size_t i = 0; i < used.size(); ++i) used_normal.row(Eigen::Index(i)) = vertex_normal.row(used[i]);
     for (std::size_t i = 0; i < used.size(); i += 5)
       if (!border_vertex[std::size_t(used[i])] && vertex_normal.row(used[i]).norm() > 0) sample.push_back(used[i]);
     sample_normal.resize(Eigen::Index(sample.size()), 3);
@@ -552,12 +555,29 @@ double scan_roughness(const Mesh& scan) {
 // Each candidate's fit works in the size it assumes; scores compare in model units.
 double model_score(const FitState& st) { return st.score / st.unit; }
 
+// How much the scan's shape pins a point down: 1 - |mean of the unit normals of the scan
+// vertices within `radius`| (0 on flat skin, where a point can slide unseen; larger at the nose,
+// the eye corners, the lips). On sim-dev's sure fits it ranks the wrong points (over 3 mm) below
+// the right ones with probability 0.84, where the fit's local misfit ranked them so with 0.37.
+double shape_spread(const ScanView& view, const Eigen::Vector3d& p, double radius) {
+  const std::vector<Eigen::Index> near = view.nearest->k_nearest(p, 120);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (Eigen::Index i : near) {
+    if ((view.nearest->points().row(i).transpose() - p).norm() > radius) continue;
+    sum += view.used_normal.row(i).transpose();
+    ++n;
+  }
+  return n < 5 ? 0.0 : 1 - sum.norm() / n;
+}
+
 // The points of the fitted model on the scan: template vertices 0..47 moved by the model's
 // local misfit (the mean offset to the scan of the fitted vertices within 0.05 h: a non-rigid
-// touch the modes cannot give) and snapped to the scan, with a confidence each (how closely
-// the fitted model lies on the scan within 0.08 h of the point, and how much of it the scan
-// covers); the model's iBUG-68 points snapped the same way.
-void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Mesh& mean, const ModelReference& ref) {
+// touch the modes cannot give) and snapped to the scan, with a confidence each (how much of the
+// scan lies around the point, times how firmly the scan's shape there pins it: shape_spread
+// within 0.06 h, full at 0.1); the model's iBUG-68 points snapped the same way.
+void place_points(DetectResult& r, const geometry::MeshQuery& surface, const ScanView& view, const Mesh& mean,
+                  const ModelReference& ref) {
   const align::RigidTransform& T = r.pose;
   const double h_model = ref.h;
   const double h = h_model * T.scale;  // the face size on the scan
@@ -624,7 +644,7 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Mes
     const double rms = n ? std::sqrt(ss / n) : 0.05 * h;
     r.local_rms[std::size_t(k)] = rms;
     const double covered = double(n) / double(std::max(1, n + missing));
-    r.confidence[std::size_t(k)] = covered * std::exp(-std::pow(rms / (0.01 * h), 2));
+    r.confidence[std::size_t(k)] = covered * std::min(1.0, shape_spread(view, snapped, 0.06 * h) / 0.1);
   }
 }
 
@@ -691,7 +711,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   r.fitted.V = st.T.apply(X);
   r.fitted.F = mean.F;
   r.fitted.units = scan.units;
-  place_points(r, surface, mean, ref);
+  place_points(r, surface, view, mean, ref);
   r.ms = since();
   return r;
 }

@@ -84,6 +84,11 @@ TEST(DetectLandmarks, FindsTheFortyEightPointsOnANewPersonsScan) {
   double conf = 0;
   for (double c : r.confidence) conf += c / landmarks::kCount;
   EXPECT_GT(conf, 0.5);
+  // The confidence is how firmly the scan's shape pins a point: the nose tip and the eye
+  // corners more than the flat cheek and forehead, where a point can slide unseen.
+  auto conf_of = [&](const char* n) { return r.confidence[std::size_t(landmarks::index_of(n))]; };
+  for (const char* pinned : {"nose_tip", "eye_inner_r", "eye_inner_l"})
+    for (const char* flat : {"cheek_l", "cheek_r", "forehead_c"}) EXPECT_GT(conf_of(pinned), conf_of(flat)) << pinned << " " << flat;
 }
 
 TEST(DetectLandmarks, ATurnedScanWithAHoleStillGivesThePoints) {
