@@ -31,6 +31,12 @@ std::string unsure_message(const reconstruct::DetectVerdict& v, const fs::path& 
          ") and mend them in the studio's landmark tool";
 }
 
+void require_sure(const reconstruct::DetectVerdict& v, bool accept_unsure, const std::string& source, const fs::path& file,
+                  const std::string& how_to_give) {
+  if (!v.sure && !accept_unsure)
+    throw UnsureError(source + ": " + unsure_message(v, file) + "; then " + how_to_give + ", or pass --accept-unsure");
+}
+
 void write_detected(const fs::path& out, const reconstruct::DetectResult& r, const fs::path& model, const fs::path& mesh) {
   landmarks::write_landmarks(out, r.landmarks, {{"detected_by", "facerig landmarks detect"}, {"model", model.filename().string()},
                                                 {"mesh", mesh.filename().string()}, {"confidence", confidences(r).second}});
@@ -53,8 +59,7 @@ landmarks::Landmarks SubjectDetector::operator()(const std::string& name, const 
                     {"least_sure", landmarks::names()[std::size_t(low_i)]}, {"least_confidence", r.confidence[std::size_t(low_i)]},
                     {"verdict", verdict_json(verdict)}};
   }
-  if (!verdict.sure && !accept_unsure)
-    throw UnsureError(source + ": " + unsure_message(verdict, out) + "; then name the file in subject.json, or pass --accept-unsure");
+  require_sure(verdict, accept_unsure, source, out, "name the file in subject.json");
   return r.landmarks;
 }
 

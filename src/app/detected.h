@@ -26,6 +26,12 @@ nlohmann::json verdict_json(const reconstruct::DetectVerdict& v);
 /// CLI says with exit status 3).
 std::string unsure_message(const reconstruct::DetectVerdict& v, const std::filesystem::path& file);
 
+/// For build and transfer: throws UnsureError when the verdict is not sure and the user did not
+/// pass --accept-unsure: "SOURCE: landmarks detect: not sure, ...; then HOW_TO_GIVE, or pass
+/// --accept-unsure" (the points already written to `file`).
+void require_sure(const reconstruct::DetectVerdict& v, bool accept_unsure, const std::string& source,
+                  const std::filesystem::path& file, const std::string& how_to_give);
+
 /// Writes the detected points to `out` (facerig-48 JSON) with the model, the mesh and the
 /// confidences.
 void write_detected(const std::filesystem::path& out, const reconstruct::DetectResult& r,

@@ -42,6 +42,24 @@ using geometry::find_borders;
 // nothing; a model vertex whose closest scan point lies on that edge is off the scan, and a
 // match there would drag the model towards the rim), and a kd-tree of its vertices for the
 // many cheap queries of the coarse search.
+// How rough the scan is on its own: the median distance, along the vertex normal, of a vertex
+// from the mean of its ring (interior vertices with five or more neighbours). On a smooth
+// surface sampled finely this is the scanner's noise (about 0.6 sigma): sim-dev's scans 0.12,
+// the sample scans 0.08 (scan units, mm). N: the unit vertex normals.
+double scan_roughness(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& N) {
+  const std::vector<std::vector<int>> rings = geometry::unique_rings(F, V.rows());
+  std::vector<double> d;
+  d.reserve(std::size_t(V.rows()));
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const auto& r = rings[std::size_t(i)];
+    if (r.size() < 5 || N.row(i).squaredNorm() == 0) continue;
+    Eigen::RowVector3d m = Eigen::RowVector3d::Zero();
+    for (int j : r) m += V.row(j);
+    d.push_back(std::abs((V.row(i) - m / double(r.size())).dot(N.row(i))));
+  }
+  return d.empty() ? 0.0 : median(d);
+}
+
 struct ScanView {
   const geometry::MeshQuery& surface;
   Eigen::MatrixXd normal;            // #F by 3
@@ -54,6 +72,7 @@ struct ScanView {
   Eigen::MatrixXd sample_normal;     // their unit normals (area-weighted)
   Eigen::MatrixXd used_normal;       // unit vertex normals of `used` (rows of `nearest`)
   std::vector<int> sample_piece;     // their connected piece of the scan
+  double roughness = 0;              // the scan's own: see scan_roughness
   const Eigen::MatrixXd& V() const { return surface.V(); }
 
   explicit ScanView(const geometry::MeshQuery& s) : surface(s) {
@@ -78,6 +97,7 @@ struct ScanView {
       if (!border_vertex[std::size_t(used[i])] && vertex_normal.row(used[i]).norm() > 0) sample.push_back(used[i]);
     sample_normal.resize(Eigen::Index(sample.size()), 3);
     for (std::size_t i = 0; i < sample.size(); ++i) sample_normal.row(Eigen::Index(i)) = vertex_normal.row(sample[i]);
+    roughness = scan_roughness(V, F, vertex_normal);
     const std::vector<int> piece = geometry::connected_components(F, V.rows());
     for (const Eigen::Index v : sample) sample_piece.push_back(piece[std::size_t(v)]);
   }
@@ -533,25 +553,6 @@ std::vector<FitState> distinct_candidates(const std::vector<FitState>& starts, c
   return candidates;
 }
 
-// How rough the scan is on its own: the median distance, along the vertex normal, of a vertex
-// from the mean of its ring (interior vertices with five or more neighbours). On a smooth
-// surface sampled finely this is the scanner's noise (about 0.6 sigma): sim-dev's scans 0.12,
-// the sample scans 0.08 (scan units, mm).
-double scan_roughness(const Mesh& scan) {
-  const std::vector<std::vector<int>> rings = geometry::unique_rings(scan.F, scan.V.rows());
-  const Eigen::MatrixXd N = geometry::vertex_normals(scan.V, scan.F);
-  std::vector<double> d;
-  d.reserve(std::size_t(scan.V.rows()));
-  for (Eigen::Index i = 0; i < scan.V.rows(); ++i) {
-    const auto& r = rings[std::size_t(i)];
-    if (r.size() < 5 || N.row(i).squaredNorm() == 0) continue;
-    Eigen::RowVector3d m = Eigen::RowVector3d::Zero();
-    for (int j : r) m += scan.V.row(j);
-    d.push_back(std::abs((scan.V.row(i) - m / double(r.size())).dot(N.row(i))));
-  }
-  return d.empty() ? 0.0 : median(d);
-}
-
 // Each candidate's fit works in the size it assumes; scores compare in model units.
 double model_score(const FitState& st) { return st.score / st.unit; }
 
@@ -668,7 +669,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
                 (scan.units.empty() ? 1e-3 : metres_per_unit(scan.units));  // model units -> scan units
   const Mesh& mean = model.mean;
   const ScanView view(surface);
-  r.scan_roughness = scan_roughness(scan);
+  r.scan_roughness = view.roughness;
   r.ms_phase[0] = since();
   const ModelReference ref = model_reference(model);
   const ScanAxes axes = scan_axes(scan, view);

@@ -54,9 +54,7 @@ int run_transfer(const TransferArgs& a) {
       write_detected(lm_out, r, a.model, a.to);
       detected_file = lm_out;
       const reconstruct::DetectVerdict verdict = reconstruct::judge_detection(r);
-      if (!verdict.sure && !a.accept_unsure)
-        throw UnsureError(a.to.string() + ": " + unsure_message(verdict, lm_out) +
-                          "; then give the file with --landmarks, or pass --accept-unsure");
+      require_sure(verdict, a.accept_unsure, a.to.string(), lm_out, "give the file with --landmarks");
       report["detected_landmarks_verdict"] = verdict_json(verdict);
       report["detected_landmarks"] = {{"file", lm_out.string()}, {"fit_rms", r.fit_rms}, {"ms", r.ms}};
       lm = r.landmarks;
