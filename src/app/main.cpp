@@ -194,7 +194,10 @@ int main(int argc, char** argv) {
   rc->add_option("--model", rec.model, "A face model in template topology (facerig model build / model import)")->required();
   rc->add_option("--camera", rec.camera, "orthographic (scaled, the default) or perspective (needs --focal)")->capture_default_str();
   rc->add_option("--focal", rec.focal, "--camera perspective: the focal length in pixels");
-  rc->add_option("--sigma", rec.sigma, "Landmark noise as a share of the eye-corner distance: larger trusts the model's mean more")->capture_default_str();
+  auto* rc_sigma = rc->add_option("--sigma", rec.sigma, "Landmark noise as a share of the eye-corner distance, fixed (default: estimated from the fit's residuals, from 0.02): larger trusts the model's mean more");
+  rc->add_flag("--no-expressions", rec.no_expressions, "Fit identity only (default: the model's expressions too, when it has them)");
+  rc->add_flag("--neutral", rec.neutral, "Write the face without the expressions fitted: the person's neutral, for transfer");
+  rc->add_option("--expression-sigma", rec.expression_sigma, "Prior on each expression weight (weights kept in 0..1)")->capture_default_str();
   rc->add_option("--contour-sigma", rec.contour_sigma, "The jaw line's noise relative to the inner points'")->capture_default_str();
   rc->add_option("--max-modes", rec.max_modes, "Fit only the first N modes (default: all)");
   rc->add_option("--texture-size", rec.texture_size, "Texture width and height in pixels")->capture_default_str();
@@ -261,7 +264,10 @@ int main(int argc, char** argv) {
     if (*mb) return run_model_build(mdl);
     if (*mi) return run_model_import(imp);
     if (*ca) return run_caricature(car);
-    if (*rc) return run_reconstruct(rec);
+    if (*rc) {
+      rec.sigma_given = rc_sigma->count() > 0;
+      return run_reconstruct(rec);
+    }
     if (*su) return run_studio(stu);
     if (*dm) return run_demo(demo);
   } catch (const facerig::UnsureError& e) {

@@ -151,9 +151,12 @@ struct ReconstructArgs {
   std::string camera = "orthographic";
   double focal = 0;        // pixels, for --camera perspective
   double sigma = 0.02;     // landmark noise relative to the eye-corner distance
+  bool sigma_given = false;  // --sigma on the command line: fixed, not estimated
   double contour_sigma = 3;  // the jaw line's, relative to that
   int max_modes = -1;
   int texture_size = 1024;
+  bool no_expressions = false, neutral = false;
+  double expression_sigma = 0.3;
   bool quiet = false;
 };
 int run_reconstruct(const ReconstructArgs& args);

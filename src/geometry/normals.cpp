@@ -15,4 +15,15 @@ Eigen::MatrixXd face_normals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
   return N;
 }
 
+Eigen::MatrixXd interpolated_normals(const std::vector<SurfacePoint>& at, const Eigen::MatrixXi& F, const Eigen::MatrixXd& N) {
+  Eigen::MatrixXd out(Eigen::Index(at.size()), 3);
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    for (int a = 0; a < 3; ++a) n += at[i].bary[a] * N.row(F(at[i].face, a)).transpose();
+    const double len = n.norm();
+    out.row(Eigen::Index(i)) = (len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero()).transpose();
+  }
+  return out;
+}
+
 }  // namespace facerig::geometry

@@ -26,19 +26,22 @@ struct LinearPoint {
   Eigen::Matrix<double, 3, Eigen::Dynamic> B;
 };
 
-LinearPoint linear_point(const FaceModel& model, int K, const TemplatePoint& p) {
+// Columns: the first K modes, then the first E expressions.
+LinearPoint linear_point(const FaceModel& model, int K, int E, const TemplatePoint& p) {
   LinearPoint lp;
   lp.m = p.on(model.mean.V, model.mean.F).transpose();
-  lp.B.resize(3, K);
+  lp.B.resize(3, K + E);
   for (int j = 0; j < K; ++j) lp.B.col(j) = p.on(model.modes[std::size_t(j)].D, model.mean.F).transpose();
+  for (int e = 0; e < E; ++e) lp.B.col(K + e) = p.on(model.expressions[std::size_t(e)].D, model.mean.F).transpose();
   return lp;
 }
 
-LinearPoint linear_vertex(const FaceModel& model, int K, int v) {
+LinearPoint linear_vertex(const FaceModel& model, int K, int E, int v) {
   LinearPoint lp;
   lp.m = model.mean.V.row(v).transpose();
-  lp.B.resize(3, K);
+  lp.B.resize(3, K + E);
   for (int j = 0; j < K; ++j) lp.B.col(j) = model.modes[std::size_t(j)].D.row(v).transpose();
+  for (int e = 0; e < E; ++e) lp.B.col(K + e) = model.expressions[std::size_t(e)].D.row(v).transpose();
   return lp;
 }
 
@@ -82,6 +85,13 @@ Eigen::Vector3d Camera::yaw_pitch_roll() const {
           std::atan2(R(1, 0), R(1, 1)) * deg};
 }
 
+double coefficient_norm_p99(int K) {
+  if (K <= 0) return 0;
+  const double k = K, z = 2.3263478740408408;  // the standard normal's 99th percentile
+  const double a = 2 / (9 * k);
+  return std::sqrt(k * std::pow(1 - a + z * std::sqrt(a), 3));
+}
+
 Eigen::MatrixXd model_shape(const FaceModel& model, const Eigen::VectorXd& c) {
   Eigen::MatrixXd V = model.mean.V;
   for (Eigen::Index j = 0; j < c.size(); ++j) V += c[j] * model.modes[std::size_t(j)].D;
@@ -103,6 +113,10 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
                            const FitOptions& o, const std::string& source) {
   const auto t0 = std::chrono::steady_clock::now();
   const int K = o.max_modes < 0 ? int(model.modes.size()) : std::min<int>(o.max_modes, int(model.modes.size()));
+  const int E = o.expressions ? int(model.expressions.size()) : 0;
+  const int Q = K + E;
+  if (!(o.sigma > 0) || !(o.sigma_min > 0) || o.sigma_max < o.sigma_min || !(o.expression_sigma > 0))
+    throw Error(source + ": the fit's noise levels must be positive (sigma, sigma_min <= sigma_max, expression_sigma)");
   if (o.camera == Camera::Kind::perspective && !(o.focal > 0))
     throw Error(source + ": a perspective camera needs its focal length in pixels (FitOptions::focal)");
   const IbugLayout layout = completed(model.ibug68);
@@ -150,7 +164,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
       (jaw.col(Eigen::Index(ibug_index(kJawFirst))) + jaw.col(Eigen::Index(ibug_index(kJawLast))) + jaw.col(Eigen::Index(ibug_index(kChin)))) / 3;
   for (Eigen::Index i = 0; i < n; ++i) {
     const int ib = r.ibug[std::size_t(i)];
-    fixed[std::size_t(i)] = lp[std::size_t(i)] = linear_point(model, K, *layout[ibug_index(ib)]);
+    fixed[std::size_t(i)] = lp[std::size_t(i)] = linear_point(model, K, E, *layout[ibug_index(ib)]);
     if (!is_marched(ib)) continue;
     const int k = int(ibug_index(ib));  // its jaw column; neighbours clamped to the jaw's ends
     const Eigen::Vector2d tg = (jaw.col(std::min(k + 1, int(ibug_index(kJawLast)))) - jaw.col(std::max(k - 1, 0))).normalized();
@@ -164,7 +178,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
       const double w = frame.axes.col(2).dot(q);
       if (std::abs(d.dot(tg)) < 0.02 * h && d.dot(nrm) > -0.25 * h && d.dot(nrm) < 0.1 * h && w > depth - 0.1 * h &&
           w < depth + 0.4 * h)
-        candidates[std::size_t(i)].emplace_back(int(v), linear_vertex(model, K, int(v)));
+        candidates[std::size_t(i)].emplace_back(int(v), linear_vertex(model, K, E, int(v)));
     }
   }
 
@@ -198,30 +212,65 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     }
   }
 
-  Eigen::VectorXd coef = Eigen::VectorXd::Zero(K);
+  // The unknowns: camera (rotation, translation; ortho: tx, ty, log scale), then the Q = K + E
+  // linear coefficients (identity modes, then expression weights).
+  Eigen::VectorXd coef = Eigen::VectorXd::Zero(Q);
   r.contour_vertex.assign(std::size_t(n), -1);
   const bool ortho = o.camera == Camera::Kind::orthographic;
-  const int P = 3 + 3 + K;  // rotation, translation (ortho: tx, ty, log scale), coefficients
-  // Per-landmark weights: the jaw line is the least precise (an outline, marked by eye).
-  Eigen::VectorXd weight(n);
+  const int P = 3 + 3 + Q;
+  // Per-landmark noise factors: the jaw line is the least precise (an outline, marked by eye).
+  Eigen::VectorXd factor(n);
   for (Eigen::Index i = 0; i < n; ++i)
-    weight[i] = 1 / (r.sigma_px * (landmarks::ibug::on_jaw_line(r.ibug[std::size_t(i)]) ? o.contour_sigma_factor : 1.0));
+    factor[i] = landmarks::ibug::on_jaw_line(r.ibug[std::size_t(i)]) ? o.contour_sigma_factor : 1.0;
+  Eigen::VectorXd weight(n);
+  const double expr_w = 1 / o.expression_sigma;
 
   auto residuals = [&](const Camera& cam, const Eigen::VectorXd& c, std::vector<LinearPoint>& pts) {
-    Eigen::VectorXd res(2 * n + K);
+    Eigen::VectorXd res(2 * n + Q);
     for (Eigen::Index i = 0; i < n; ++i) {
       const Eigen::Vector3d X = pts[std::size_t(i)].m + pts[std::size_t(i)].B * c;
       res.segment<2>(2 * i) = weight[i] * (cam.project(X) - r.observed.row(i).transpose());
     }
-    res.tail(K) = c;
+    res.segment(2 * n, K) = c.head(K);
+    res.tail(E) = expr_w * c.tail(E);
     return res;
   };
+  // One buffer for every Jacobian: at ~200 kB a fresh one per step was an mmap and its page
+  // faults, which cost more than the arithmetic.
+  Eigen::MatrixXd J_buffer(2 * n + Q, P);
+  auto jacobian = [&](const Camera& cam, const Eigen::VectorXd& c, std::vector<LinearPoint>& pts) -> const Eigen::MatrixXd& {
+    Eigen::MatrixXd& J = J_buffer;
+    J.setZero();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto& q = pts[std::size_t(i)];
+      const Eigen::Vector3d X = q.m + q.B * c;
+      const Eigen::Vector3d RX = cam.R * X;
+      const Eigen::Vector3d p = RX + cam.t;
+      const Eigen::Matrix<double, 2, 3> Jp = projection_jacobian(cam, p);
+      const double w = weight[i];
+      J.block<2, 3>(2 * i, 0) = w * Jp * (-skew(RX));
+      if (ortho) {
+        J.block<2, 2>(2 * i, 3) = w * Jp.leftCols<2>();
+        J(2 * i, 5) = w * cam.scale * p.x();
+        J(2 * i + 1, 5) = -w * cam.scale * p.y();
+      } else {
+        J.block<2, 3>(2 * i, 3) = w * Jp;
+      }
+      J.block(2 * i, 6, 2, Q) = w * Jp * cam.R * q.B;
+    }
+    J.block(2 * n, 6, K, K).setIdentity();
+    J.bottomRightCorner(E, E).diagonal().setConstant(expr_w);
+    return J;
+  };
 
-  for (int round = 0; round < std::max(1, o.contour_rounds); ++round) {
-    // Landmark marching: a contour point on the side turned away from the camera is the
-    // outline of its band (the candidate outermost in the image); on the near side and at the
-    // chin it stays the model's point.
-    {
+  // One fit at the current noise: landmark marching rounds, each a Levenberg-Marquardt solve
+  // (expression weights projected into [0, 1] after every step).
+  auto fit_once = [&](int rounds) {
+    for (Eigen::Index i = 0; i < n; ++i) weight[i] = 1 / (r.sigma_px * factor[i]);
+    for (int round = 0; round < std::max(1, rounds); ++round) {
+      // Landmark marching: a contour point on the side turned away from the camera is the
+      // outline of its band (the candidate outermost in the image); on the near side and at the
+      // chin it stays the model's point.
       for (Eigen::Index i = 0; i < n; ++i) {
         const auto si = std::size_t(i);
         r.contour_vertex[si] = -1;
@@ -239,71 +288,109 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
         r.contour_vertex[si] = best->first;
         lp[si] = best->second;
       }
-    }
-    double mu = 1e-3;
-    Eigen::VectorXd res = residuals(r.camera, coef, lp);
-    double cost = res.squaredNorm();
-    bool converged = false;
-    for (int it = 0; it < o.iterations && !converged; ++it) {
-      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2 * n + K, P);
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const auto& q = lp[std::size_t(i)];
-        const Eigen::Vector3d X = q.m + q.B * coef;
-        const Eigen::Vector3d RX = r.camera.R * X;
-        const Eigen::Vector3d p = RX + r.camera.t;
-        const Eigen::Matrix<double, 2, 3> Jp = projection_jacobian(r.camera, p);
-        const double w = weight[i];
-        J.block<2, 3>(2 * i, 0) = w * Jp * (-skew(RX));
-        if (ortho) {
-          J.block<2, 2>(2 * i, 3) = w * Jp.leftCols<2>();
-          J(2 * i, 5) = w * r.camera.scale * p.x();
-          J(2 * i + 1, 5) = -w * r.camera.scale * p.y();
-        } else {
-          J.block<2, 3>(2 * i, 3) = w * Jp;
+      double mu = 1e-3;
+      Eigen::VectorXd res = residuals(r.camera, coef, lp);
+      double cost = res.squaredNorm();
+      bool converged = false;
+      for (int it = 0; it < o.iterations && !converged; ++it) {
+        const Eigen::MatrixXd& J = jacobian(r.camera, coef, lp);
+        // J^T J from the landmark rows (one symmetric rank update) plus the diagonal prior rows.
+        const auto Jd = J.topRows(2 * n);
+        Eigen::MatrixXd H = Eigen::MatrixXd::Zero(P, P);
+        H.selfadjointView<Eigen::Lower>().rankUpdate(Jd.transpose());
+        H.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+        H.diagonal().tail(Q) += J.bottomRightCorner(Q, Q).diagonal().cwiseAbs2();
+        Eigen::VectorXd g = J.transpose() * res;
+        // Expression weights held at a bound they are pushed against leave the step (an active
+        // set): a step into the bound, clamped back, would only be refused again and again.
+        for (int e = 0; e < E; ++e) {
+          const int k = 6 + K + e;
+          const double w = coef[K + e];
+          if ((w <= 0 && g[k] > 0) || (w >= 1 && g[k] < 0)) {
+            H.row(k).setZero();
+            H.col(k).setZero();
+            H(k, k) = 1;
+            g[k] = 0;
+          }
         }
-        J.block(2 * i, 6, 2, K) = w * Jp * r.camera.R * q.B;
+        bool improved = false;
+        for (int tries = 0; tries < 8 && !improved; ++tries) {
+          Eigen::MatrixXd Hd = H;
+          Hd.diagonal() += mu * H.diagonal().cwiseMax(1e-9);
+          const Eigen::VectorXd step = -Hd.ldlt().solve(g);
+          if (!step.allFinite()) break;
+          Camera cam = r.camera;
+          const Eigen::Vector3d omega = step.head<3>();
+          if (omega.norm() > 0) cam.R = Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix() * cam.R;
+          if (ortho) {
+            cam.t.x() += step[3];
+            cam.t.y() += step[4];
+            cam.scale *= std::exp(step[5]);
+          } else {
+            cam.t += step.segment<3>(3);
+          }
+          Eigen::VectorXd c = coef + step.tail(Q);
+          c.tail(E) = c.tail(E).cwiseMax(0.0).cwiseMin(1.0);  // blendshapes: between none and full
+          const Eigen::VectorXd res2 = residuals(cam, c, lp);
+          const double cost2 = res2.squaredNorm();
+          if (cost2 < cost) {
+            improved = true;
+            r.camera = cam;
+            coef = c;
+            const double gain = cost - cost2;
+            res = res2;
+            cost = cost2;
+            mu = std::max(1e-7, mu / 3);
+            converged = gain < 1e-7 * cost;
+          } else {
+            mu *= 4;
+          }
+        }
+        if (!improved) break;
       }
-      J.bottomRightCorner(K, K).setIdentity();
-      const Eigen::MatrixXd H = J.transpose() * J;
-      const Eigen::VectorXd g = J.transpose() * res;
-      bool improved = false;
-      for (int tries = 0; tries < 8 && !improved; ++tries) {
-        Eigen::MatrixXd Hd = H;
-        Hd.diagonal() += mu * H.diagonal().cwiseMax(1e-9);
-        const Eigen::VectorXd step = -Hd.ldlt().solve(g);
-        if (!step.allFinite()) break;
-        Camera cam = r.camera;
-        const Eigen::Vector3d omega = step.head<3>();
-        if (omega.norm() > 0) cam.R = Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix() * cam.R;
-        if (ortho) {
-          cam.t.x() += step[3];
-          cam.t.y() += step[4];
-          cam.scale *= std::exp(step[5]);
-        } else {
-          cam.t += step.segment<3>(3);
-        }
-        const Eigen::VectorXd c = coef + step.tail(K);
-        const Eigen::VectorXd res2 = residuals(cam, c, lp);
-        const double cost2 = res2.squaredNorm();
-        if (cost2 < cost) {
-          improved = true;
-          r.camera = cam;
-          coef = c;
-          const double gain = cost - cost2;
-          res = res2;
-          cost = cost2;
-          mu = std::max(1e-7, mu / 3);
-          converged = gain < 1e-10 * cost;
-        } else {
-          mu *= 4;
-        }
-      }
-      if (!improved) break;
     }
+  };
+
+  // The noise the residuals show: their sum of squares (each landmark in its own noise units)
+  // over the degrees of freedom the prior leaves free, 2n - tr(H^-1 H_data).
+  auto measured_noise_px = [&] {
+    const Eigen::VectorXd res = residuals(r.camera, coef, lp);
+    const Eigen::MatrixXd& J = jacobian(r.camera, coef, lp);
+    const Eigen::MatrixXd Jd = J.topRows(2 * n);
+    const Eigen::MatrixXd H = J.transpose() * J;
+    const double used = H.ldlt().solve(Jd.transpose() * Jd).trace();
+    double ss = 0;
+    for (Eigen::Index i = 0; i < n; ++i) ss += (res.segment<2>(2 * i) * r.sigma_px).squaredNorm();
+    return std::sqrt(ss / std::max(1.0, double(2 * n) - used));
+  };
+
+  // Empirical Bayes: fit, measure the noise, refit with it until it settles; then, while the
+  // identity lies outside the model's 99 % region, strengthen the prior (noise x 1.3).
+  r.coefficient_norm_p99 = coefficient_norm_p99(K);
+  const double lo = o.sigma_min * eye_px, hi = o.sigma_max * eye_px;
+  bool strengthened = false;
+  for (int pass = 0; pass < 16; ++pass) {
+    // A refit starts from the last one: its contour is nearly settled.
+    fit_once(pass == 0 ? o.contour_rounds : std::min(2, o.contour_rounds));
+    ++r.passes;
+    r.noise_px = measured_noise_px();
+    if (o.plausible && coef.head(K).norm() > r.coefficient_norm_p99 && r.sigma_px < hi) {
+      r.sigma_px = std::min(hi, 1.3 * r.sigma_px);
+      strengthened = true;  // from here on the prior is never weakened again
+      continue;
+    }
+    if (!o.estimate_sigma || strengthened || pass >= 4) break;
+    const double next = std::clamp(r.noise_px, lo, hi);
+    if (std::abs(next - r.sigma_px) < 0.05 * r.sigma_px) break;
+    r.sigma_px = next;
   }
 
-  r.coefficients = coef;
-  r.V = model_shape(model, coef);
+  r.coefficients = coef.head(K);
+  r.expression_weights = coef.tail(E);
+  for (int e = 0; e < E; ++e) r.expression_names.push_back(model.expressions[std::size_t(e)].name);
+  r.V_neutral = model_shape(model, r.coefficients);
+  r.V = r.V_neutral;
+  for (int e = 0; e < E; ++e) r.V += r.expression_weights[e] * model.expressions[std::size_t(e)].D;
   r.projected.resize(n, 2);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector3d X = lp[std::size_t(i)].m + lp[std::size_t(i)].B * coef;

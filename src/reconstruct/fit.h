@@ -1,6 +1,11 @@
 // Fitting a face model in template topology to 2D iBUG landmarks of one photo: the camera
-// pose, the shape coefficients (regularised by the model's variances) and the jaw contour as
-// a contour (landmark marching), in the manner of eos.
+// pose, the shape coefficients (regularised by the model's variances), the model's expression
+// blendshapes, and the jaw contour as a contour (landmark marching), in the manner of eos
+// (Huber et al., "A Multiresolution 3D Morphable Face Model and Fitting Framework", VISAPP 2016).
+// The landmark noise, which sets how far the prior is trusted, is estimated from the fit's own
+// residuals (an empirical-Bayes step: the noise variance is the residual over the degrees of
+// freedom the prior leaves), and a fit whose shape lies outside the model's 99 % region is
+// refitted with a stronger prior.
 #pragma once
 #include <Eigen/Core>
 #include <string>
@@ -35,21 +40,38 @@ struct FitOptions {
   Camera::Kind camera = Camera::Kind::orthographic;
   double focal = 0;            // perspective: the focal length in pixels (required)
   double sigma = 0.02;         // landmark noise, as a fraction of the outer eye corners' distance in pixels
+                               // (the starting value when estimate_sigma)
+  bool estimate_sigma = true;  // re-estimate the noise from the residuals, kept within [sigma_min, sigma_max]
+  double sigma_min = 0.006, sigma_max = 0.06;
   double contour_sigma_factor = 3;  // the jaw line's noise relative to the inner points'
   int max_modes = -1;          // use the first N modes (-1: all)
+  bool expressions = true;     // solve the model's expression blendshapes too (when it has them)
+  double expression_sigma = 0.3;  // prior on each expression weight, N(0, s^2) kept in [0, 1]
+  bool plausible = true;       // refit with a stronger prior while the shape is outside the model's 99 % region
   int contour_rounds = 6;      // landmark marching: re-choose the contour vertices this often
   int iterations = 12;         // Gauss-Newton steps per round
 };
 
+/// The 99th percentile of the norm of K independent N(0, 1) coefficients (the chi distribution's,
+/// by the Wilson-Hilferty approximation, within 0.1 % for K >= 5): a fitted shape whose
+/// coefficient norm (its Mahalanobis distance from the mean) exceeds it is implausible.
+double coefficient_norm_p99(int K);
+
 struct FitResult {
   Eigen::VectorXd coefficients;  // one per mode used, N(0, 1) units
+  Eigen::VectorXd expression_weights;     // one per model expression (empty when none fitted), in [0, 1]
+  std::vector<std::string> expression_names;
   Camera camera;
-  Eigen::MatrixXd V;             // #V by 3 fitted face, model frame and units
+  Eigen::MatrixXd V;             // #V by 3 fitted face, model frame and units: identity and expressions
+  Eigen::MatrixXd V_neutral;     // #V by 3 the same face without its expressions
   std::vector<int> ibug;         // iBUG number of each landmark used
   Eigen::MatrixX2d observed;     // the landmarks (continuous pixels), one row per `ibug`
   Eigen::MatrixX2d projected;    // the fitted model's points projected
   std::vector<int> contour_vertex;  // per `ibug` row: the marched contour vertex, or -1
-  double sigma_px = 0;
+  double sigma_px = 0;           // the landmark noise the final fit assumed
+  double noise_px = 0;           // the noise the residuals show (their RMS over the free degrees of freedom)
+  double coefficient_norm_p99 = 0;  // the model's 99 % region for `coefficients.norm()`
+  int passes = 0;                // fits run (noise re-estimated, prior strengthened)
   double ms = 0;
   /// |projected - observed| per landmark (pixels).
   Eigen::VectorXd errors() const { return (projected - observed).rowwise().norm(); }

@@ -15,6 +15,10 @@
 #include "correspond/correspond.h"
 #include "correspond/registered.h"
 #include "geometry/mesh_query.h"
+#include "geometry/fit_normals.h"
+#include "geometry/normals.h"
+#include "geometry/relax_on_surface.h"
+#include "geometry/topology.h"
 #include "io/gltf.h"
 #include "io/mesh_io.h"
 #include "io/sfm.h"
@@ -55,6 +59,92 @@ IbugLayout ibug_from_vertex_ids(const std::array<int, 68>& ids, const Eigen::Mat
     if (ids[std::size_t(k)] >= 0 && ids[std::size_t(k)] < source_V.rows()) P.row(k) = source_V.row(ids[std::size_t(k)]);
   const geometry::MeshQuery t(corresponded.V, corresponded.F);
   return locate_ibug68(t, P);
+}
+
+// Where the template's points lie on the source mean: the corresponded points with their
+// spacing evened out over the source's surface (relax_on_surface; landmarks, the template's
+// border and points off the source stay), and each point's offset from the source (nonzero
+// only over the source's holes, where the template spans them).
+struct Resampled {
+  std::vector<geometry::SurfacePoint> at, at_corresponded;  // relaxed; as corresponded
+  Eigen::MatrixXd offset;  // #V by 3
+};
+
+Resampled resample_on(const geometry::MeshQuery& surface, const Mesh& corresponded, double on_tol) {
+  Resampled r;
+  r.at_corresponded = correspond::locate_on(surface, corresponded.V);
+  const auto& at0 = r.at_corresponded;
+  r.offset = corresponded.V - correspond::carry_points(at0, surface.F(), surface.V());
+  const geometry::Borders borders = geometry::find_borders(corresponded.F, corresponded.V.rows());
+  std::vector<bool> pinned(std::size_t(corresponded.V.rows()));
+  for (std::size_t i = 0; i < pinned.size(); ++i)
+    pinned[i] = i < std::size_t(landmarks::kCount) || borders.vertex[i] || at0[i].distance > on_tol;
+  for (std::size_t i = 0; i < pinned.size(); ++i)
+    if (at0[i].distance <= on_tol) r.offset.row(Eigen::Index(i)).setZero();
+  r.at = geometry::relax_on_surface(corresponded.V, corresponded.F, surface, pinned);
+  for (std::size_t i = 0; i < pinned.size(); ++i)
+    if (pinned[i]) r.at[i] = at0[i];
+  return r;
+}
+
+// Source meshes (one vertex numbering) carried onto the template's points. The mean's points
+// lie on the source's flat triangles, whose facets the finer template would show as ripples in
+// its shading; so the mean is moved along its normals until its shading is the source's smooth
+// shading (geometry/fit_normals.h). The modes stay differences of the flat carried points:
+// their facets cancel against the mean's to first order.
+struct Carrier {
+  const std::vector<geometry::SurfacePoint>& at;
+  const Eigen::MatrixXi& F;
+  Eigen::MatrixXd flat_mean;  // the source mean at the template's points
+
+  Carrier(const std::vector<geometry::SurfacePoint>& at_, const Eigen::MatrixXi& F_, const Eigen::MatrixXd& mean)
+      : at(at_), F(F_), flat_mean(correspond::carry_points(at, F, mean)) {}
+  /// The template's displacement for the source mesh V (the mean's numbering).
+  Eigen::MatrixXd displacement(const Eigen::MatrixXd& V) const { return correspond::carry_points(at, F, V) - flat_mean; }
+  /// The template mean: on the source (plus `offset` over its holes, where it stays), shaded as
+  /// the source is.
+  Eigen::MatrixXd mean(const Eigen::MatrixXd& source_mean, const Eigen::MatrixXd& offset, const Eigen::MatrixXi& Ft) const {
+    Eigen::MatrixXd target = geometry::interpolated_normals(at, F, vertex_normals(source_mean, F));
+    for (Eigen::Index i = 0; i < target.rows(); ++i)
+      if (offset.row(i).squaredNorm() > 0) target.row(i).setZero();
+    return geometry::fit_normals(flat_mean + offset, Ft, target);
+  }
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const auto k = std::size_t(std::clamp(q * double(v.size() - 1), 0.0, double(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
+
+// The resampling figure: degrees between the template's vertex normals (flat: as corresponded,
+// on the source's triangles; smooth: relaxed and fitted to the source's shading) and the
+// source's interpolated normals at the same points, over the template vertices that lie on
+// the source (within `on_tol` of it); and how far the fit moved the mean off the triangles.
+FaceModel::Resampling resampling_figure(const Eigen::MatrixXd& flat, const std::vector<geometry::SurfacePoint>& at_flat,
+                                        const Eigen::MatrixXd& smooth, const std::vector<geometry::SurfacePoint>& at,
+                                        const Eigen::MatrixXi& Ft, const Eigen::MatrixXd& Vs, const Eigen::MatrixXi& Fs,
+                                        double on_tol) {
+  const Eigen::MatrixXd Ns = vertex_normals(Vs, Fs);
+  auto angles = [&](const Eigen::MatrixXd& V, const std::vector<geometry::SurfacePoint>& on) {
+    const Eigen::MatrixXd want = geometry::interpolated_normals(on, Fs, Ns);
+    const Eigen::MatrixXd N = vertex_normals(V, Ft);
+    std::vector<double> a;
+    for (std::size_t i = 0; i < on.size(); ++i) {
+      const auto r = Eigen::Index(i);
+      if (on[i].distance > on_tol || N.row(r).squaredNorm() == 0 || want.row(r).squaredNorm() == 0) continue;
+      a.push_back(std::acos(std::clamp(N.row(r).dot(want.row(r)), -1.0, 1.0)) * 180 / M_PI);
+    }
+    return a;
+  };
+  const std::vector<double> f = angles(flat, at_flat), s = angles(smooth, at);
+  auto mean = [](const std::vector<double>& v) {
+    double t = 0;
+    for (double x : v) t += x;
+    return v.empty() ? 0.0 : t / double(v.size());
+  };
+  return {mean(f), percentile(f, 0.95), mean(s), percentile(s, 0.95), 0, 0};
 }
 
 }  // namespace
@@ -113,9 +203,16 @@ FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::functi
   const landmarks::Landmarks lm = landmarks::landmarks_from_vertices(ids["landmark_vertices"], neutral.V, lm_path.string());
   const geometry::MeshQuery surface(neutral.V, neutral.F);
   correspond::CorrespondResult c = correspond::correspond(neutral, surface, lm, {}, neutral_path.string());
-  const auto at = correspond::locate_on(surface, c.mesh.V);
+  const Resampled rs = resample_on(surface, c.mesh, 1e-4);
+  const Carrier carry(rs.at, neutral.F, neutral.V);
   FaceModel m;
   m.mean = c.mesh;
+  m.mean.V = carry.mean(neutral.V, rs.offset, c.mesh.F);
+  const Mesh relaxed{.V = m.mean.V, .F = c.mesh.F};
+  m.resampling = resampling_figure(c.mesh.V, rs.at_corresponded, m.mean.V, rs.at, c.mesh.F, neutral.V, neutral.F, 1e-4);
+  const Eigen::VectorXd moved = (m.mean.V - carry.flat_mean - rs.offset).rowwise().norm() * to_mm;
+  m.resampling->moved_mean_mm = moved.mean();
+  m.resampling->moved_max_mm = moved.maxCoeff();
   m.mean.V *= to_mm;
   m.mean.units = "mm";
   std::vector<fs::path> files;
@@ -129,8 +226,7 @@ FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::functi
     if (mode.V.rows() != neutral.V.rows())
       throw file_error(files[i], "has " + std::to_string(mode.V.rows()) + " vertices, the neutral " +
                                      std::to_string(neutral.V.rows()) + ": not the same model");
-    m.modes.push_back({"mode_" + std::to_string(i + 1),
-                       (correspond::carry_points(at, neutral.F, mode.V) - c.mesh.V) * to_mm});
+    m.modes.push_back({"mode_" + std::to_string(i + 1), carry.displacement(mode.V) * to_mm});
     if (progress) progress(int(i + 1), int(files.size()));
   }
   if (!expressions.empty()) {
@@ -145,11 +241,11 @@ FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::functi
       if (shape.V.rows() != neutral.V.rows())
         throw file_error(f, "has " + std::to_string(shape.V.rows()) + " vertices, the neutral " +
                                 std::to_string(neutral.V.rows()) + ": not the same model");
-      m.expressions.push_back({f.stem().string(), (correspond::carry_points(at, neutral.F, shape.V) - c.mesh.V) * to_mm});
+      m.expressions.push_back({f.stem().string(), carry.displacement(shape.V) * to_mm});
     }
   }
   const fs::path ibug_path = dir / "ict_multipie68_landmark_vertex_indices.txt";
-  if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, false), neutral.V, c.mesh);
+  if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, false), neutral.V, relaxed);
   m.source = "ICT-FaceKit identity modes (" + dir.string() + "), resampled into the facerig-48 template";
   return m;
 }
@@ -167,21 +263,28 @@ FaceModel import_sfm_model(const fs::path& shape, const fs::path& blendshapes, i
   const landmarks::Landmarks lm = landmarks::landmarks_from_vertices(ids["landmark_vertices"], mean.V, lm_path.string());
   const geometry::MeshQuery surface(mean.V, mean.F);
   const correspond::CorrespondResult c = correspond::correspond(mean, surface, lm, {}, shape.string());
-  const auto at = correspond::locate_on(surface, c.mesh.V);
+  const Resampled rs = resample_on(surface, c.mesh, 1e-3);
+  const Carrier carry(rs.at, sfm.F, sfm.mean);
   FaceModel m;
   m.mean = c.mesh;
+  m.mean.V = carry.mean(sfm.mean, rs.offset, c.mesh.F);
+  const Mesh relaxed{.V = m.mean.V, .F = c.mesh.F};
+  m.resampling = resampling_figure(c.mesh.V, rs.at_corresponded, m.mean.V, rs.at, c.mesh.F, sfm.mean, sfm.F, 1e-3);
+  const Eigen::VectorXd moved = (m.mean.V - carry.flat_mean - rs.offset).rowwise().norm();
+  m.resampling->moved_mean_mm = moved.mean();
+  m.resampling->moved_max_mm = moved.maxCoeff();
   m.mean.units = "mm";
   const Eigen::Index n = sfm.mean.rows();
   for (Eigen::Index k = 0; k < std::min<Eigen::Index>(sfm.basis.cols(), max_modes); ++k) {
     const Eigen::VectorXd col = sfm.basis.col(k) * std::sqrt(std::max(0.0, sfm.eigenvalues[k]));
     const Eigen::MatrixXd D = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(col.data(), n, 3);
-    m.modes.push_back({"mode_" + std::to_string(k + 1), correspond::carry_points(at, sfm.F, D)});
+    m.modes.push_back({"mode_" + std::to_string(k + 1), carry.displacement(sfm.mean + D)});
   }
   if (!blendshapes.empty())
     for (const auto& b : io::read_sfm_blendshapes(blendshapes, n))
-      m.expressions.push_back({b.name == "happiness" ? "joy" : b.name, correspond::carry_points(at, sfm.F, b.D)});
+      m.expressions.push_back({b.name == "happiness" ? "joy" : b.name, carry.displacement(sfm.mean + b.D)});
   const fs::path ibug_path = shape.parent_path() / "ibug_to_sfm.txt";
-  if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, true), mean.V, c.mesh);
+  if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, true), mean.V, relaxed);
   m.source = "Surrey Face Model (" + shape.string() + "), resampled into the facerig-48 template";
   return m;
 }
@@ -202,6 +305,14 @@ void write_model(const fs::path& path, const FaceModel& model) {
                      {"mode_rms_mm", model.mode_rms()},
                      {"coefficients", "each mode's morph target is one standard deviation: coefficients are N(0, 1)"},
                      {"source", model.source}};
+  if (model.resampling)
+    extras["model"]["resampling_normal_angle_deg"] = {
+        {"flat", {{"mean", model.resampling->flat_mean_deg}, {"p95", model.resampling->flat_p95_deg}}},
+        {"smooth", {{"mean", model.resampling->smooth_mean_deg}, {"p95", model.resampling->smooth_p95_deg}}},
+        {"meaning", "degrees between the mean's vertex normals and the source mean's smooth normals at the same points; "
+                    "flat: the template as corresponded, on the source's triangles; smooth: its spacing evened out and "
+                    "moved along its normals to the source's smooth shading (written)"},
+        {"moved_mm", {{"mean", model.resampling->moved_mean_mm}, {"max", model.resampling->moved_max_mm}}}};
   bool any_ibug = false;
   for (const auto& p : model.ibug68) any_ibug = any_ibug || p.has_value();
   if (any_ibug) extras["model"]["ibug68"] = ibug68_to_json(model.ibug68);

@@ -25,6 +25,7 @@ Reconstruction reconstruct(const FaceModel& model, const Image& photo, const lan
     r.face.texture_name = "photo_texture.png";
     r.texture_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
+  if (o.neutral) r.face.V = r.fit.V_neutral;  // the same skin points, so the texture still fits
   return r;
 }
 
@@ -55,7 +56,14 @@ nlohmann::ordered_json reconstruction_report(const Reconstruction& r) {
                  {"convention", "pixels 0-based continuous (top-left pixel centre 0.5, 0.5), v down; camera looks along -z, y up; p = R X + t"}};
   j["coefficients"] = std::vector<double>(f.coefficients.data(), f.coefficients.data() + f.coefficients.size());
   j["coefficient_norm"] = f.coefficients.norm();
+  j["coefficient_norm_p99"] = f.coefficient_norm_p99;
+  j["plausible"] = f.coefficients.norm() <= f.coefficient_norm_p99;
+  nlohmann::ordered_json ex = nlohmann::ordered_json::object();
+  for (std::size_t k = 0; k < f.expression_names.size(); ++k) ex[f.expression_names[k]] = f.expression_weights[Eigen::Index(k)];
+  j["expressions"] = ex;
   j["sigma_px"] = f.sigma_px;
+  j["noise_px"] = f.noise_px;
+  j["passes"] = f.passes;
   j["texture"] = {{"seen", r.texture.seen}, {"mirrored", r.texture.mirrored}, {"filled", r.texture.filled}};
   j["fit_ms"] = f.ms;
   j["texture_ms"] = r.texture_ms;

@@ -14,10 +14,12 @@ struct ReconstructOptions {
   FitOptions fit;
   int texture_size = 1024;
   bool texture = true;
+  bool neutral = false;  // write the face without the expressions fitted (a neutral face, for transfer)
 };
 
 struct Reconstruction {
-  Mesh face;          // the fitted face (model frame, mm), textured from the photo
+  Mesh face;          // the fitted face (model frame, mm), textured from the photo; its expressions
+                      // removed with ReconstructOptions::neutral (the texture is taken with them)
   FitResult fit;
   PhotoTexture texture;
   double texture_ms = 0;
@@ -27,7 +29,8 @@ struct Reconstruction {
 Reconstruction reconstruct(const FaceModel& model, const Image& photo, const landmarks::Points2D& points,
                            const ReconstructOptions& options, const std::string& source);
 
-/// The report: camera, pose, coefficients, per-landmark reprojection errors (px), texture shares.
+/// The report: camera, pose, coefficients and their plausibility, expression weights, the landmark
+/// noise assumed and measured, per-landmark reprojection errors (px), texture shares.
 nlohmann::ordered_json reconstruction_report(const Reconstruction& r);
 
 }  // namespace facerig::reconstruct

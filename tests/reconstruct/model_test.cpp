@@ -59,8 +59,18 @@ TEST(ModelShared, IctIdentityModesBecomeTemplateModes) {
   }
   std::sort(on_mean.begin(), on_mean.end());
   std::sort(on_mode.begin(), on_mode.end());
-  EXPECT_LT(on_mean[on_mean.size() * 95 / 100], 0.05);
-  EXPECT_LT(on_mode[on_mode.size() * 95 / 100], 0.05);
+  // The mean is moved along its normals to ICT's smooth shading (a few hundredths of a mm
+  // mostly, tenths where ICT's triangles are large); the mode keeps that offset.
+  EXPECT_LT(on_mean[on_mean.size() / 2], 0.05);
+  EXPECT_LT(on_mode[on_mode.size() / 2], 0.05);
+  EXPECT_LT(on_mean[on_mean.size() * 95 / 100], 0.35);
+  EXPECT_LT(on_mode[on_mode.size() * 95 / 100], 0.35);
+  // Its shading is ICT's: the angle to ICT's smooth normals is under half what the template
+  // laid on ICT's flat triangles shows (2.1 degrees mean, 5.3 p95 before).
+  ASSERT_TRUE(m.resampling.has_value());
+  EXPECT_LT(m.resampling->smooth_mean_deg, 0.5 * m.resampling->flat_mean_deg);
+  EXPECT_LT(m.resampling->smooth_p95_deg, 0.6 * m.resampling->flat_p95_deg);
+  EXPECT_LT(m.resampling->moved_mean_mm, 0.1);
   const auto rms = m.mode_rms();
   EXPECT_GT(rms[0], 1.0);  // mm: identities differ by millimetres
   EXPECT_LT(rms[0], 20.0);

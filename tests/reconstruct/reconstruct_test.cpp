@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <fstream>
+#include <random>
 
 #include "core/files.h"
 #include "io/mesh_io.h"
@@ -67,7 +68,90 @@ double rms_after_similarity(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) 
   return rms_distance(s * a, b);
 }
 
+// The sample people's principal components with the first person's six shapes as the model's
+// expressions (blendshapes at weight 1), as imported models hold them.
+const reconstruct::FaceModel& expression_model() {
+  static const reconstruct::FaceModel m = [] {
+    std::vector<Mesh> faces;
+    for (unsigned seed : {1u, 2u, 3u}) faces.push_back(test::sample_rig(seed).neutral);
+    reconstruct::FaceModel model = reconstruct::model_from_faces(faces, {"s1", "s2", "s3"});
+    for (const auto& s : test::sample_rig(1).shapes) model.expressions.push_back({s.name, s.D});
+    model.mean.texture = {};
+    return model;
+  }();
+  return m;
+}
+
+int expression_index(const reconstruct::FaceModel& m, const std::string& name) {
+  for (std::size_t e = 0; e < m.expressions.size(); ++e)
+    if (m.expressions[e].name == name) return int(e);
+  ADD_FAILURE() << "no expression " << name;
+  return 0;
+}
+
 }  // namespace
+
+TEST(Reconstruct, NormRegionIsTheChiDistributionsPercentile) {
+  // chi-square 99th percentiles: 20.090 (8 degrees of freedom), 76.154 (50), 92.010 (63).
+  EXPECT_NEAR(reconstruct::coefficient_norm_p99(8), std::sqrt(20.090), 0.01);
+  EXPECT_NEAR(reconstruct::coefficient_norm_p99(50), std::sqrt(76.154), 0.005);
+  EXPECT_NEAR(reconstruct::coefficient_norm_p99(63), std::sqrt(92.010), 0.005);
+}
+
+TEST(Reconstruct, ASmileIsFittedAsASmileAndNeutralRemovesIt) {
+  const auto& m = expression_model();
+  const int joy = expression_index(m, "joy");
+  Eigen::VectorXd id(Eigen::Index(m.modes.size()));
+  id << 0.9, -0.6;
+  const Eigen::MatrixXd neutral = reconstruct::model_shape(m, id);
+  const Eigen::MatrixXd smiling = neutral + 0.8 * m.expressions[std::size_t(joy)].D;
+  reconstruct::Camera c;
+  c.R = rotation(15, 4, 2);
+  c.t << 10, -6, 0;
+  c.scale = 2.5;
+  c.cx = c.cy = 320;
+  const auto pts = project_points(m, smiling, c, /*jaw=*/false);
+  reconstruct::FitOptions o;
+  const auto r = reconstruct::fit_to_landmarks(m, pts, 640, 640, o, "synthetic");
+  ASSERT_EQ(r.expression_weights.size(), Eigen::Index(m.expressions.size()));
+  EXPECT_EQ(r.expression_names[std::size_t(joy)], "joy");
+  EXPECT_NEAR(r.expression_weights[joy], 0.8, 0.2);
+  for (Eigen::Index e = 0; e < r.expression_weights.size(); ++e) {
+    EXPECT_GE(r.expression_weights[e], 0.0);
+    EXPECT_LE(r.expression_weights[e], 1.0);
+  }
+  const double with = rms_after_similarity(r.V, smiling), neutral_error = rms_after_similarity(r.V_neutral, neutral);
+  o.expressions = false;
+  const auto id_only = reconstruct::fit_to_landmarks(m, pts, 640, 640, o, "synthetic");
+  const double without = rms_after_similarity(id_only.V, smiling);
+  EXPECT_EQ(id_only.expression_weights.size(), 0);
+  // The smile explained by the expression fits the face far better than identity alone, and
+  // the neutral written without it is the person's own.
+  EXPECT_LT(with, 0.5 * without) << "with " << with << " without " << without;
+  EXPECT_LT(neutral_error, 0.5 * rms_after_similarity(m.mean.V, neutral)) << neutral_error;
+}
+
+TEST(Reconstruct, TheLandmarkNoiseIsMeasuredAndThePriorFollowsIt) {
+  const auto& m = sample_model();
+  Eigen::VectorXd truth = Eigen::VectorXd::Zero(Eigen::Index(m.modes.size()));
+  truth[0] = 0.7;
+  truth[1] = -0.5;
+  const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
+  reconstruct::Camera c;
+  c.R = rotation(10, 0, 0);
+  c.scale = 2.5;
+  c.cx = c.cy = 320;
+  auto pts = project_points(m, V, c, /*jaw=*/false);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 2.0);  // px per coordinate
+  for (Eigen::Index i = 0; i < pts.P.rows(); ++i) pts.P.row(i) += Eigen::RowVector2d(noise(rng), noise(rng));
+  const auto r = reconstruct::fit_to_landmarks(m, pts, 640, 640, {}, "noisy");
+  EXPECT_GT(r.noise_px, 1.3);
+  EXPECT_LT(r.noise_px, 2.8);
+  EXPECT_NEAR(r.sigma_px, r.noise_px, 0.25 * r.noise_px);  // the fit assumed what it measured
+  EXPECT_GT(r.passes, 1);
+  EXPECT_LE(r.coefficients.norm(), r.coefficient_norm_p99);
+}
 
 TEST(Reconstruct, RecoversAFaceFromItsProjectedLandmarksOrthographic) {
   const auto& m = sample_model();

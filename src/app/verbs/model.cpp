@@ -42,6 +42,11 @@ int run_model_import(const ModelArgs& a) {
   const auto rms = m.mode_rms();
   std::printf("%zu modes; the first moves the face by %.2f mm RMS, the last by %.2f\n", m.modes.size(),
               rms.empty() ? 0.0 : rms.front(), rms.empty() ? 0.0 : rms.back());
+  if (m.resampling)
+    std::printf("the mean's shading against the source's: %.2f deg mean, %.2f p95 (%.2f, %.2f on the flat triangles; "
+                "moved %.3f mm mean, %.3f max)\n",
+                m.resampling->smooth_mean_deg, m.resampling->smooth_p95_deg, m.resampling->flat_mean_deg,
+                m.resampling->flat_p95_deg, m.resampling->moved_mean_mm, m.resampling->moved_max_mm);
   print_written({a.out});
   return 0;
 }
