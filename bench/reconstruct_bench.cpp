@@ -1,5 +1,6 @@
-// One reconstruction from a photo: the fit alone (camera, 50 shape coefficients, the jaw
-// contour) and the fit with the 1024x1024 texture. With ../shared/data, ICT-FaceKit's model
+// One reconstruction from a photo: the fit alone (camera, 50 shape coefficients, the model's
+// expressions, the jaw contour, the noise re-estimated), with and without the expressions, and
+// the fit with the texture. With ../shared/data, ICT-FaceKit's model
 // and the sim-dev photo; without, a model of the sample people and their projected landmarks.
 // Run: build/bench/reconstruct_bench
 #include <benchmark/benchmark.h>
@@ -31,10 +32,10 @@ const Data& data() {
     const fs::path shared = fs::path(FACERIG_SOURCE_DIR) / "../shared/data";
     const fs::path photo = shared / "sim-dev/photo-ict-s001";
     if (fs::exists(photo / "photo.pts") && fs::exists(shared / "ict")) {
-      out.model = reconstruct::import_ict_model(shared / "ict", 50);
+      out.model = reconstruct::import_ict_model(shared / "ict", 50, {}, shared / "ict/expressions");
       out.photo = read_image(photo / "photo.png");
       out.points = landmarks::read_pts(photo / "photo.pts");
-      out.label = "ICT-FaceKit 50 modes, sim-dev photo-ict-s001";
+      out.label = "ICT-FaceKit 50 modes + " + std::to_string(out.model.expressions.size()) + " expressions, sim-dev photo-ict-s001";
       return out;
     }
     std::vector<Mesh> faces;
@@ -65,12 +66,15 @@ const Data& data() {
   return d;
 }
 
+// Arg 1: with the model's expressions (the default), 0: identity only.
 void BM_Fit(benchmark::State& state) {
   const Data& d = data();
+  reconstruct::FitOptions o;
+  o.expressions = state.range(0) != 0;
   for (auto _ : state)
     benchmark::DoNotOptimize(
-        reconstruct::fit_to_landmarks(d.model, d.points, d.photo.width, d.photo.height, {}, "bench").V.data());
-  state.SetLabel(d.label);
+        reconstruct::fit_to_landmarks(d.model, d.points, d.photo.width, d.photo.height, o, "bench").V.data());
+  state.SetLabel(d.label + (o.expressions ? "" : ", expressions off"));
 }
 
 void BM_FitAndTexture(benchmark::State& state) {
@@ -83,6 +87,6 @@ void BM_FitAndTexture(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Fit)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Fit)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitAndTexture)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
