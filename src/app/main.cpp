@@ -198,6 +198,7 @@ int main(int argc, char** argv) {
   rc->add_flag("--no-expressions", rec.no_expressions, "Fit identity only (default: the model's expressions too, when it has them)");
   rc->add_flag("--neutral", rec.neutral, "Write the face without the expressions fitted: the person's neutral, for transfer");
   rc->add_option("--expression-sigma", rec.expression_sigma, "Prior on each expression weight (weights kept in 0..1)")->capture_default_str();
+  rc->add_option("--robust", rec.robust, "Landmarks far off the fit lose weight (Cauchy, at this many times the measured noise; 0: off)")->capture_default_str();
   rc->add_option("--contour-sigma", rec.contour_sigma, "The jaw line's noise relative to the inner points'")->capture_default_str();
   rc->add_option("--max-modes", rec.max_modes, "Fit only the first N modes (default: all)");
   rc->add_option("--texture-size", rec.texture_size, "Texture width and height in pixels")->capture_default_str();

@@ -157,6 +157,7 @@ struct ReconstructArgs {
   int texture_size = 1024;
   bool no_expressions = false, neutral = false;
   double expression_sigma = 0.3;
+  double robust = 0;
   bool quiet = false;
 };
 int run_reconstruct(const ReconstructArgs& args);

@@ -223,6 +223,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   for (Eigen::Index i = 0; i < n; ++i)
     factor[i] = landmarks::ibug::on_jaw_line(r.ibug[std::size_t(i)]) ? o.contour_sigma_factor : 1.0;
   Eigen::VectorXd weight(n);
+  Eigen::VectorXd robust = Eigen::VectorXd::Ones(n);  // per-landmark Cauchy weights (1: trusted)
   const double expr_w = 1 / o.expression_sigma;
 
   auto residuals = [&](const Camera& cam, const Eigen::VectorXd& c, std::vector<LinearPoint>& pts) {
@@ -266,7 +267,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   // One fit at the current noise: landmark marching rounds, each a Levenberg-Marquardt solve
   // (expression weights projected into [0, 1] after every step).
   auto fit_once = [&](int rounds) {
-    for (Eigen::Index i = 0; i < n; ++i) weight[i] = 1 / (r.sigma_px * factor[i]);
+    for (Eigen::Index i = 0; i < n; ++i) weight[i] = std::sqrt(robust[i]) / (r.sigma_px * factor[i]);
     for (int round = 0; round < std::max(1, rounds); ++round) {
       // Landmark marching: a contour point on the side turned away from the camera is the
       // outline of its band (the candidate outermost in the image); on the near side and at the
@@ -361,7 +362,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     const double used = H.ldlt().solve(Jd.transpose() * Jd).trace();
     double ss = 0;
     for (Eigen::Index i = 0; i < n; ++i) ss += (res.segment<2>(2 * i) * r.sigma_px).squaredNorm();
-    return std::sqrt(ss / std::max(1.0, double(2 * n) - used));
+    return std::sqrt(ss / std::max(1.0, 2 * robust.sum() - used));
   };
 
   // Empirical Bayes: fit, measure the noise, refit with it until it settles; then, while the
@@ -374,14 +375,24 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     fit_once(pass == 0 ? o.contour_rounds : std::min(2, o.contour_rounds));
     ++r.passes;
     r.noise_px = measured_noise_px();
+    if (o.robust_c > 0) {
+      // Landmarks far off the fitted face (another annotation convention, a detector's slip)
+      // lose weight for the next pass: Cauchy weights on the residual in noise units.
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const Eigen::Vector3d X = lp[std::size_t(i)].m + lp[std::size_t(i)].B * coef;
+        const double e = (r.camera.project(X) - r.observed.row(i).transpose()).norm() / factor[i];
+        robust[i] = 1 / (1 + std::pow(e / (o.robust_c * std::max(r.noise_px, lo)), 2));
+      }
+    }
     if (o.plausible && coef.head(K).norm() > r.coefficient_norm_p99 && r.sigma_px < hi) {
       r.sigma_px = std::min(hi, 1.3 * r.sigma_px);
       strengthened = true;  // from here on the prior is never weakened again
       continue;
     }
-    if (!o.estimate_sigma || strengthened || pass >= 4) break;
-    const double next = std::clamp(r.noise_px, lo, hi);
-    if (std::abs(next - r.sigma_px) < 0.05 * r.sigma_px) break;
+    const bool reweighting = o.robust_c > 0 && pass < 2;  // the robust weights need refits of their own
+    if ((!o.estimate_sigma || strengthened || pass >= 4) && !reweighting) break;
+    const double next = o.estimate_sigma && !strengthened ? std::clamp(r.noise_px, lo, hi) : r.sigma_px;
+    if (std::abs(next - r.sigma_px) < 0.05 * r.sigma_px && !reweighting) break;
     r.sigma_px = next;
   }
 

@@ -47,6 +47,7 @@ struct FitOptions {
   int max_modes = -1;          // use the first N modes (-1: all)
   bool expressions = true;     // solve the model's expression blendshapes too (when it has them)
   double expression_sigma = 0.3;  // prior on each expression weight, N(0, s^2) kept in [0, 1]
+  double robust_c = 0;         // > 0: Cauchy weights per landmark, scale robust_c x the measured noise
   bool plausible = true;       // refit with a stronger prior while the shape is outside the model's 99 % region
   int contour_rounds = 6;      // landmark marching: re-choose the contour vertices this often
   int iterations = 12;         // Gauss-Newton steps per round

@@ -153,6 +153,34 @@ TEST(Reconstruct, TheLandmarkNoiseIsMeasuredAndThePriorFollowsIt) {
   EXPECT_LE(r.coefficients.norm(), r.coefficient_norm_p99);
 }
 
+TEST(Reconstruct, RobustWeightsLetOneMisplacedLandmarkGo) {
+  const auto& m = sample_model();
+  Eigen::VectorXd truth = Eigen::VectorXd::Zero(Eigen::Index(m.modes.size()));
+  truth[0] = 0.8;
+  const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
+  reconstruct::Camera c;
+  c.R = rotation(5, 0, 0);
+  c.scale = 2.5;
+  c.cx = c.cy = 320;
+  auto pts = project_points(m, V, c, /*jaw=*/false);
+  const Eigen::MatrixX2d exact = pts.P;
+  pts.P.row(10) += Eigen::RowVector2d(35, -25);  // one point clicked 43 px off
+  reconstruct::FitOptions o;
+  const auto plain = reconstruct::fit_to_landmarks(m, pts, 640, 640, o, "outlier");
+  o.robust_c = 2;
+  const auto robust = reconstruct::fit_to_landmarks(m, pts, 640, 640, o, "outlier");
+  // The other points: fitted closer with the misplaced one let go; it alone stays far off.
+  auto others = [&](const reconstruct::FitResult& r) {
+    double e = 0;
+    for (Eigen::Index i = 0; i < exact.rows(); ++i)
+      if (i != 10) e += (r.projected.row(i) - (exact.row(i) - Eigen::RowVector2d(0.5, 0.5))).norm();
+    return e / double(exact.rows() - 1);
+  };
+  EXPECT_LT(others(robust), 0.5 * others(plain)) << others(robust) << " vs " << others(plain);
+  EXPECT_GT(robust.errors()[10], 30);
+  EXPECT_LT(rms_after_similarity(robust.V, V), rms_after_similarity(plain.V, V));
+}
+
 TEST(Reconstruct, RecoversAFaceFromItsProjectedLandmarksOrthographic) {
   const auto& m = sample_model();
   Eigen::VectorXd truth(Eigen::Index(m.modes.size()));

@@ -30,6 +30,8 @@ int run_reconstruct(const ReconstructArgs& a) {
   o.fit.expressions = !a.no_expressions;
   if (!(a.expression_sigma > 0)) throw Error("reconstruct: --expression-sigma must be positive");
   o.fit.expression_sigma = a.expression_sigma;
+  if (a.robust < 0) throw Error("reconstruct: --robust must be 0 (off) or positive");
+  o.fit.robust_c = a.robust;
   o.neutral = a.neutral;
   o.fit.contour_sigma_factor = a.contour_sigma;
   o.fit.max_modes = a.max_modes;
