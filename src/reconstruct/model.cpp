@@ -107,7 +107,11 @@ struct Carrier {
     Eigen::MatrixXd target = geometry::interpolated_normals(at, F, vertex_normals(source_mean, F));
     for (Eigen::Index i = 0; i < target.rows(); ++i)
       if (offset.row(i).squaredNorm() > 0) target.row(i).setZero();
-    return geometry::fit_normals(flat_mean + offset, Ft, target);
+    // mu = 1: the shading nearly as close as a looser fit gives (ICT 0.96 degrees mean against
+    // 0.79 at mu = 0.01) while the mean moves a tenth as far (0.004 mm mean, 0.15 max, against
+    // 0.03 and 1.6). Detection fits this surface to scans and is better served by the source's
+    // own geometry.
+    return geometry::fit_normals(flat_mean + offset, Ft, target, 1.0);
   }
 };
 
