@@ -229,11 +229,12 @@ Mesh mesh_from_model(const tinygltf::Model& model, const std::string& source,
     if (attr("POSITION") < 0) throw Error(pw + " has no POSITION");
     Eigen::MatrixXd V = read_accessor(model, attr("POSITION"), 3, pw + " POSITION");
     const std::size_t nv = std::size_t(V.rows());
-    auto same_rows = [&](const Eigen::MatrixXd& M, const char* name) {
+    // Checks the row count and hands the matrix on without a copy (morph targets are many).
+    auto same_rows = [&](Eigen::MatrixXd&& M, const char* name) -> Eigen::MatrixXd&& {
       if (std::size_t(M.rows()) != nv)
         throw Error(pw + ": " + name + " has " + std::to_string(M.rows()) + " entries, POSITION " +
                     std::to_string(nv));
-      return M;
+      return std::move(M);
     };
     if (attr("TEXCOORD_0") >= 0) UVs.push_back(same_rows(read_accessor(model, attr("TEXCOORD_0"), 2, pw + " TEXCOORD_0"), "TEXCOORD_0"));
     else all_uv = false;
@@ -273,7 +274,8 @@ Mesh mesh_from_model(const tinygltf::Model& model, const std::string& source,
   for (const auto& V : Vs) raw.V.middleRows(row, V.rows()) = V, row += V.rows();
   raw.F.resize(Eigen::Index(tris.size()), 3);
   for (std::size_t f = 0; f < tris.size(); ++f) raw.F.row(Eigen::Index(f)) << tris[f][0], tris[f][1], tris[f][2];
-  auto stack = [&](const std::vector<Eigen::MatrixXd>& parts, int cols) {
+  auto stack = [&](std::vector<Eigen::MatrixXd>& parts, int cols) {
+    if (parts.size() == 1) return Eigen::MatrixXd(std::move(parts[0]));  // one primitive: nothing to stack
     Eigen::MatrixXd M(Eigen::Index(offset), cols);
     Eigen::Index r = 0;
     for (const auto& P : parts) M.middleRows(r, P.rows()) = P, r += P.rows();
@@ -288,7 +290,7 @@ Mesh mesh_from_model(const tinygltf::Model& model, const std::string& source,
   const auto names = target_names(gm, ntargets);
   for (std::size_t t = 0; t < ntargets; ++t) {
     std::vector<Eigen::MatrixXd> parts;
-    for (const auto& D : Ds) parts.push_back(D[t]);
+    for (auto& D : Ds) parts.push_back(std::move(D[t]));
     raw.targets.push_back({names[t], stack(parts, 3)});
   }
 
