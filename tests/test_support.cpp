@@ -58,6 +58,18 @@ CliResult run_cli_command(const std::string& command_line) {
   return r;
 }
 
+Eigen::MatrixXi grid_triangles(int n) {
+  Eigen::MatrixXi F(2 * (n - 1) * (n - 1), 3);
+  int f = 0;
+  for (int y = 0; y + 1 < n; ++y)
+    for (int x = 0; x + 1 < n; ++x) {
+      const int a = y * n + x, b = a + 1, c = a + n, d = c + 1;
+      F.row(f++) << a, b, d;
+      F.row(f++) << a, d, c;
+    }
+  return F;
+}
+
 Mesh grid_mesh(int n) {
   Mesh m;
   m.V.resize(n * n, 3);
@@ -70,14 +82,7 @@ Mesh grid_mesh(int n) {
       m.TC.row(i) << x / double(n - 1), y / double(n - 1);
       m.VC.row(i) << x / double(n - 1), y / double(n - 1), 0.5;
     }
-  m.F.resize(2 * (n - 1) * (n - 1), 3);
-  int f = 0;
-  for (int y = 0; y + 1 < n; ++y)
-    for (int x = 0; x + 1 < n; ++x) {
-      const int a = y * n + x, b = a + 1, c = a + n, d = c + 1;
-      m.F.row(f++) << a, b, d;
-      m.F.row(f++) << a, d, c;
-    }
+  m.F = grid_triangles(n);
   m.FTC = m.F;
   m.texture.width = m.texture.height = 8;
   m.texture.channels = 3;

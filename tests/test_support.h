@@ -35,6 +35,10 @@ double worst(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
 /// The message of the facerig::Error `f` throws, or "" when it throws none.
 std::string error_of(const std::function<void()>& f);
 
+/// The triangles of an n by n grid of vertices numbered row by row (y * n + x), two per
+/// square, counter-clockwise seen from +z.
+Eigen::MatrixXi grid_triangles(int n);
+
 /// A small test mesh: an n by n grid (a bumpy sheet, mm), per-vertex UVs, vertex
 /// colours, an 8x8 RGB texture, and one morph target "bump".
 Mesh grid_mesh(int n = 6);

@@ -226,12 +226,14 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   Eigen::VectorXd robust = Eigen::VectorXd::Ones(n);  // per-landmark Cauchy weights (1: trusted)
   const double expr_w = 1 / o.expression_sigma;
 
+  // Landmark i of the model with coefficients c, projected (pixels).
+  auto projected = [&](const Camera& cam, const Eigen::VectorXd& c, const std::vector<LinearPoint>& pts, Eigen::Index i) {
+    return cam.project(pts[std::size_t(i)].m + pts[std::size_t(i)].B * c);
+  };
   auto residuals = [&](const Camera& cam, const Eigen::VectorXd& c, std::vector<LinearPoint>& pts) {
     Eigen::VectorXd res(2 * n + Q);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const Eigen::Vector3d X = pts[std::size_t(i)].m + pts[std::size_t(i)].B * c;
-      res.segment<2>(2 * i) = weight[i] * (cam.project(X) - r.observed.row(i).transpose());
-    }
+    for (Eigen::Index i = 0; i < n; ++i)
+      res.segment<2>(2 * i) = weight[i] * (projected(cam, c, pts, i) - r.observed.row(i).transpose());
     res.segment(2 * n, K) = c.head(K);
     res.tail(E) = expr_w * c.tail(E);
     return res;
@@ -262,6 +264,15 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     J.block(2 * n, 6, K, K).setIdentity();
     J.bottomRightCorner(E, E).diagonal().setConstant(expr_w);
     return J;
+  };
+
+  // J^T J: the landmark rows by one symmetric rank update, plus the diagonal prior rows.
+  auto normal_matrix = [&](const Eigen::MatrixXd& J) {
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(P, P);
+    H.selfadjointView<Eigen::Lower>().rankUpdate(J.topRows(2 * n).transpose());
+    H.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+    H.diagonal().tail(Q) += J.bottomRightCorner(Q, Q).diagonal().cwiseAbs2();
+    return H;
   };
 
   // One fit at the current noise: landmark marching rounds, each a Levenberg-Marquardt solve
@@ -295,12 +306,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
       bool converged = false;
       for (int it = 0; it < o.iterations && !converged; ++it) {
         const Eigen::MatrixXd& J = jacobian(r.camera, coef, lp);
-        // J^T J from the landmark rows (one symmetric rank update) plus the diagonal prior rows.
-        const auto Jd = J.topRows(2 * n);
-        Eigen::MatrixXd H = Eigen::MatrixXd::Zero(P, P);
-        H.selfadjointView<Eigen::Lower>().rankUpdate(Jd.transpose());
-        H.triangularView<Eigen::StrictlyUpper>() = H.transpose();
-        H.diagonal().tail(Q) += J.bottomRightCorner(Q, Q).diagonal().cwiseAbs2();
+        Eigen::MatrixXd H = normal_matrix(J);
         Eigen::VectorXd g = J.transpose() * res;
         // Expression weights held at a bound they are pushed against leave the step (an active
         // set): a step into the bound, clamped back, would only be refused again and again.
@@ -357,9 +363,10 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   auto measured_noise_px = [&] {
     const Eigen::VectorXd res = residuals(r.camera, coef, lp);
     const Eigen::MatrixXd& J = jacobian(r.camera, coef, lp);
-    const Eigen::MatrixXd Jd = J.topRows(2 * n);
-    const Eigen::MatrixXd H = J.transpose() * J;
-    const double used = H.ldlt().solve(Jd.transpose() * Jd).trace();
+    const Eigen::MatrixXd H = normal_matrix(J);
+    Eigen::MatrixXd H_data = H;  // H without the prior's diagonal
+    H_data.diagonal().tail(Q) -= J.bottomRightCorner(Q, Q).diagonal().cwiseAbs2();
+    const double used = H.ldlt().solve(H_data).trace();
     double ss = 0;
     for (Eigen::Index i = 0; i < n; ++i) ss += (res.segment<2>(2 * i) * r.sigma_px).squaredNorm();
     return std::sqrt(ss / std::max(1.0, 2 * robust.sum() - used));
@@ -379,8 +386,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
       // Landmarks far off the fitted face (another annotation convention, a detector's slip)
       // lose weight for the next pass: Cauchy weights on the residual in noise units.
       for (Eigen::Index i = 0; i < n; ++i) {
-        const Eigen::Vector3d X = lp[std::size_t(i)].m + lp[std::size_t(i)].B * coef;
-        const double e = (r.camera.project(X) - r.observed.row(i).transpose()).norm() / factor[i];
+        const double e = (projected(r.camera, coef, lp, i) - r.observed.row(i).transpose()).norm() / factor[i];
         robust[i] = 1 / (1 + std::pow(e / (o.robust_c * std::max(r.noise_px, lo)), 2));
       }
     }
@@ -403,10 +409,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   r.V = r.V_neutral;
   for (int e = 0; e < E; ++e) r.V += r.expression_weights[e] * model.expressions[std::size_t(e)].D;
   r.projected.resize(n, 2);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d X = lp[std::size_t(i)].m + lp[std::size_t(i)].B * coef;
-    r.projected.row(i) = r.camera.project(X).transpose();
-  }
+  for (Eigen::Index i = 0; i < n; ++i) r.projected.row(i) = projected(r.camera, coef, lp, i).transpose();
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

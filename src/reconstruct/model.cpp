@@ -12,6 +12,7 @@
 #include "align/rigid.h"
 #include "core/error.h"
 #include "core/files.h"
+#include "core/stats.h"
 #include "correspond/correspond.h"
 #include "correspond/registered.h"
 #include "geometry/mesh_query.h"
@@ -77,10 +78,11 @@ Resampled resample_on(const geometry::MeshQuery& surface, const Mesh& correspond
   r.offset = corresponded.V - correspond::carry_points(at0, surface.F(), surface.V());
   const geometry::Borders borders = geometry::find_borders(corresponded.F, corresponded.V.rows());
   std::vector<bool> pinned(std::size_t(corresponded.V.rows()));
-  for (std::size_t i = 0; i < pinned.size(); ++i)
-    pinned[i] = i < std::size_t(landmarks::kCount) || borders.vertex[i] || at0[i].distance > on_tol;
-  for (std::size_t i = 0; i < pinned.size(); ++i)
-    if (at0[i].distance <= on_tol) r.offset.row(Eigen::Index(i)).setZero();
+  for (std::size_t i = 0; i < pinned.size(); ++i) {
+    const bool on = at0[i].distance <= on_tol;
+    pinned[i] = i < std::size_t(landmarks::kCount) || borders.vertex[i] || !on;
+    if (on) r.offset.row(Eigen::Index(i)).setZero();
+  }
   r.at = geometry::relax_on_surface(corresponded.V, corresponded.F, surface, pinned);
   for (std::size_t i = 0; i < pinned.size(); ++i)
     if (pinned[i]) r.at[i] = at0[i];
@@ -93,8 +95,8 @@ Resampled resample_on(const geometry::MeshQuery& surface, const Mesh& correspond
 // shading (geometry/fit_normals.h). The modes stay differences of the flat carried points:
 // their facets cancel against the mean's to first order.
 struct Carrier {
-  const std::vector<geometry::SurfacePoint>& at;
-  const Eigen::MatrixXi& F;
+  std::vector<geometry::SurfacePoint> at;
+  Eigen::MatrixXi F;
   Eigen::MatrixXd flat_mean;  // the source mean at the template's points
 
   Carrier(const std::vector<geometry::SurfacePoint>& at_, const Eigen::MatrixXi& F_, const Eigen::MatrixXd& mean)
@@ -114,13 +116,6 @@ struct Carrier {
     return geometry::fit_normals(flat_mean + offset, Ft, target, 1.0);
   }
 };
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const auto k = std::size_t(std::clamp(q * double(v.size() - 1), 0.0, double(v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
-  return v[k];
-}
 
 // The resampling figure: degrees between the template's vertex normals (flat: as corresponded,
 // on the source's triangles; smooth: relaxed and fitted to the source's shading) and the
@@ -142,13 +137,32 @@ FaceModel::Resampling resampling_figure(const Eigen::MatrixXd& flat, const std::
     }
     return a;
   };
-  const std::vector<double> f = angles(flat, at_flat), s = angles(smooth, at);
-  auto mean = [](const std::vector<double>& v) {
-    double t = 0;
-    for (double x : v) t += x;
-    return v.empty() ? 0.0 : t / double(v.size());
-  };
-  return {mean(f), percentile(f, 0.95), mean(s), percentile(s, 0.95), 0, 0};
+  const Summary f = summarize(angles(flat, at_flat)), s = summarize(angles(smooth, at));
+  return {f.mean, f.p95, s.mean, s.p95, 0, 0};
+}
+
+// The template mean on a source mean (Vs, Fs; `surface` built from it), resampled as above:
+// the carrier for the source's other meshes, the mean written, the same mean as a mesh (for
+// locating the iBUG points), and the figure, `moved` in the source's units times `to_mm`.
+struct ResampledMean {
+  Carrier carry;
+  Mesh mesh;
+  FaceModel::Resampling figure;
+};
+
+ResampledMean resample_mean(const geometry::MeshQuery& surface, const Mesh& corresponded, const Eigen::MatrixXd& Vs,
+                            const Eigen::MatrixXi& Fs, double on_tol, double to_mm) {
+  const Resampled rs = resample_on(surface, corresponded, on_tol);
+  ResampledMean r{Carrier(rs.at, Fs, Vs), corresponded, {}};
+  r.mesh.V = r.carry.mean(Vs, rs.offset, corresponded.F);
+  r.figure = resampling_figure(corresponded.V, rs.at_corresponded, r.mesh.V, rs.at, corresponded.F, Vs, Fs, on_tol);
+  std::vector<double> moved;
+  for (Eigen::Index i = 0; i < r.mesh.V.rows(); ++i)
+    moved.push_back((r.mesh.V.row(i) - r.carry.flat_mean.row(i) - rs.offset.row(i)).norm() * to_mm);
+  const Summary m = summarize(moved);
+  r.figure.moved_mean_mm = m.mean;
+  r.figure.moved_max_mm = m.max;
+  return r;
 }
 
 }  // namespace
@@ -207,16 +221,11 @@ FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::functi
   const landmarks::Landmarks lm = landmarks::landmarks_from_vertices(ids["landmark_vertices"], neutral.V, lm_path.string());
   const geometry::MeshQuery surface(neutral.V, neutral.F);
   correspond::CorrespondResult c = correspond::correspond(neutral, surface, lm, {}, neutral_path.string());
-  const Resampled rs = resample_on(surface, c.mesh, 1e-4);
-  const Carrier carry(rs.at, neutral.F, neutral.V);
+  const ResampledMean rm = resample_mean(surface, c.mesh, neutral.V, neutral.F, 1e-4, to_mm);
+  const Carrier& carry = rm.carry;
   FaceModel m;
-  m.mean = c.mesh;
-  m.mean.V = carry.mean(neutral.V, rs.offset, c.mesh.F);
-  const Mesh relaxed{.V = m.mean.V, .F = c.mesh.F};
-  m.resampling = resampling_figure(c.mesh.V, rs.at_corresponded, m.mean.V, rs.at, c.mesh.F, neutral.V, neutral.F, 1e-4);
-  const Eigen::VectorXd moved = (m.mean.V - carry.flat_mean - rs.offset).rowwise().norm() * to_mm;
-  m.resampling->moved_mean_mm = moved.mean();
-  m.resampling->moved_max_mm = moved.maxCoeff();
+  m.mean = rm.mesh;
+  m.resampling = rm.figure;
   m.mean.V *= to_mm;
   m.mean.units = "mm";
   std::vector<fs::path> files;
@@ -249,7 +258,7 @@ FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::functi
     }
   }
   const fs::path ibug_path = dir / "ict_multipie68_landmark_vertex_indices.txt";
-  if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, false), neutral.V, relaxed);
+  if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, false), neutral.V, rm.mesh);
   m.source = "ICT-FaceKit identity modes (" + dir.string() + "), resampled into the facerig-48 template";
   return m;
 }
@@ -267,16 +276,11 @@ FaceModel import_sfm_model(const fs::path& shape, const fs::path& blendshapes, i
   const landmarks::Landmarks lm = landmarks::landmarks_from_vertices(ids["landmark_vertices"], mean.V, lm_path.string());
   const geometry::MeshQuery surface(mean.V, mean.F);
   const correspond::CorrespondResult c = correspond::correspond(mean, surface, lm, {}, shape.string());
-  const Resampled rs = resample_on(surface, c.mesh, 1e-3);
-  const Carrier carry(rs.at, sfm.F, sfm.mean);
+  const ResampledMean rm = resample_mean(surface, c.mesh, sfm.mean, sfm.F, 1e-3, 1.0);
+  const Carrier& carry = rm.carry;
   FaceModel m;
-  m.mean = c.mesh;
-  m.mean.V = carry.mean(sfm.mean, rs.offset, c.mesh.F);
-  const Mesh relaxed{.V = m.mean.V, .F = c.mesh.F};
-  m.resampling = resampling_figure(c.mesh.V, rs.at_corresponded, m.mean.V, rs.at, c.mesh.F, sfm.mean, sfm.F, 1e-3);
-  const Eigen::VectorXd moved = (m.mean.V - carry.flat_mean - rs.offset).rowwise().norm();
-  m.resampling->moved_mean_mm = moved.mean();
-  m.resampling->moved_max_mm = moved.maxCoeff();
+  m.mean = rm.mesh;
+  m.resampling = rm.figure;
   m.mean.units = "mm";
   const Eigen::Index n = sfm.mean.rows();
   for (Eigen::Index k = 0; k < std::min<Eigen::Index>(sfm.basis.cols(), max_modes); ++k) {
@@ -288,7 +292,7 @@ FaceModel import_sfm_model(const fs::path& shape, const fs::path& blendshapes, i
     for (const auto& b : io::read_sfm_blendshapes(blendshapes, n))
       m.expressions.push_back({b.name == "happiness" ? "joy" : b.name, carry.displacement(sfm.mean + b.D)});
   const fs::path ibug_path = shape.parent_path() / "ibug_to_sfm.txt";
-  if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, true), mean.V, relaxed);
+  if (fs::exists(ibug_path)) m.ibug68 = ibug_from_vertex_ids(read_ibug_vertex_ids(ibug_path, true), mean.V, rm.mesh);
   m.source = "Surrey Face Model (" + shape.string() + "), resampled into the facerig-48 template";
   return m;
 }

@@ -7,6 +7,7 @@
 #include "geometry/fit_normals.h"
 #include "geometry/mesh_query.h"
 #include "geometry/relax_on_surface.h"
+#include "test_support.h"
 
 using namespace facerig;
 
@@ -18,14 +19,7 @@ Mesh flat_grid(int n) {
   m.V.resize(n * n, 3);
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) m.V.row(y * n + x) << x, y, 0;
-  m.F.resize(2 * (n - 1) * (n - 1), 3);
-  int f = 0;
-  for (int y = 0; y + 1 < n; ++y)
-    for (int x = 0; x + 1 < n; ++x) {
-      const int a = y * n + x;
-      m.F.row(f++) << a, a + 1, a + n + 1;
-      m.F.row(f++) << a, a + n + 1, a + n;
-    }
+  m.F = test::grid_triangles(n);
   return m;
 }
 

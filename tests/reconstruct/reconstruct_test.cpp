@@ -55,6 +55,15 @@ landmarks::Points2D project_points(const reconstruct::FaceModel& m, const Eigen:
   return p;
 }
 
+// A scaled-orthographic camera at 2.5 px/mm, centred on a 640 by 640 image, the face turned by `yaw`.
+reconstruct::Camera turned_camera(double yaw) {
+  reconstruct::Camera c;
+  c.R = rotation(yaw, 0, 0);
+  c.scale = 2.5;
+  c.cx = c.cy = 320;
+  return c;
+}
+
 double rms_distance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return std::sqrt((A - B).rowwise().squaredNorm().mean());
 }
@@ -137,10 +146,7 @@ TEST(Reconstruct, TheLandmarkNoiseIsMeasuredAndThePriorFollowsIt) {
   truth[0] = 0.7;
   truth[1] = -0.5;
   const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
-  reconstruct::Camera c;
-  c.R = rotation(10, 0, 0);
-  c.scale = 2.5;
-  c.cx = c.cy = 320;
+  const reconstruct::Camera c = turned_camera(10);
   auto pts = project_points(m, V, c, /*jaw=*/false);
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0, 2.0);  // px per coordinate
@@ -158,10 +164,7 @@ TEST(Reconstruct, RobustWeightsLetOneMisplacedLandmarkGo) {
   Eigen::VectorXd truth = Eigen::VectorXd::Zero(Eigen::Index(m.modes.size()));
   truth[0] = 0.8;
   const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
-  reconstruct::Camera c;
-  c.R = rotation(5, 0, 0);
-  c.scale = 2.5;
-  c.cx = c.cy = 320;
+  const reconstruct::Camera c = turned_camera(5);
   auto pts = project_points(m, V, c, /*jaw=*/false);
   const Eigen::MatrixX2d exact = pts.P;
   pts.P.row(10) += Eigen::RowVector2d(35, -25);  // one point clicked 43 px off
@@ -301,10 +304,7 @@ TEST(Reconstruct, CliWritesATexturedFaceAndAReportAndRefusesBadInput) {
   const auto& m = sample_model();
   const fs::path dir = test::scratch("reconstruct-cli");
   reconstruct::write_model(dir / "model.glb", m);
-  reconstruct::Camera c;
-  c.R = rotation(10, 0, 0);
-  c.scale = 2.5;
-  c.cx = c.cy = 320;
+  const reconstruct::Camera c = turned_camera(10);
   const auto pts = project_points(m, m.mean.V, c, true);
   auto write_pts = [&](const fs::path& p, const landmarks::Points2D& q, int count) {
     std::ofstream f(p);
