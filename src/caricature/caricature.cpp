@@ -6,20 +6,39 @@
 
 namespace facerig::caricature {
 
-Eigen::MatrixXd caricature(const Mesh& face, const Mesh& average, const CaricatureOptions& o) {
+namespace {
+
+void check_same_count(const Mesh& face, const Mesh& average) {
   if (face.V.rows() != average.V.rows())
     throw Error("caricature: the face has " + std::to_string(face.V.rows()) + " vertices, the average " +
                 std::to_string(average.V.rows()) + ": both must be in template correspondence");
+}
+
+}  // namespace
+
+Eigen::MatrixXd average_in_face_frame(const Mesh& face, const Mesh& average, bool with_scale) {
+  check_same_count(face, average);
+  const double to_mm = face.units.empty() ? 1.0 : metres_per_unit(face.units) * 1000.0;
+  const double avg_mm = average.units.empty() ? 1.0 : metres_per_unit(average.units) * 1000.0;
+  const Eigen::MatrixXd P = face.V * to_mm, A = average.V * avg_mm;
+  const align::RigidTransform T = align::weighted_procrustes(P, A, {}, with_scale);  // face -> average
+  return T.inverse().apply(A) / to_mm;
+}
+
+Eigen::MatrixXd caricature(const Mesh& face, const Mesh& average, const CaricatureOptions& o) {
+  check_same_count(face, average);
   if (!std::isfinite(o.factor) || o.factor < 0) throw Error("caricature: the factor must be a number of at least 0");
+  if (!o.pca) {
+    const Eigen::MatrixXd Af = average_in_face_frame(face, average, o.with_scale);
+    return Af + o.factor * (face.V - Af);
+  }
   const double to_mm = face.units.empty() ? 1.0 : metres_per_unit(face.units) * 1000.0;
   const double avg_mm = average.units.empty() ? 1.0 : metres_per_unit(average.units) * 1000.0;
   const Eigen::MatrixXd P = face.V * to_mm, A = average.V * avg_mm;
   const align::RigidTransform T = align::weighted_procrustes(P, A, {}, o.with_scale);  // face -> average
   const Eigen::MatrixXd Pa = T.apply(P);
   Eigen::MatrixXd out;
-  if (!o.pca) {
-    out = A + o.factor * (Pa - A);
-  } else {
+  {
     std::vector<const MorphTarget*> pcs;
     for (const auto& t : average.targets)
       if (t.name.rfind("pc", 0) == 0) pcs.push_back(&t);

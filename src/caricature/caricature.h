@@ -17,6 +17,13 @@ struct CaricatureOptions {
   bool pca = false;
 };
 
+/// The average A carried into the face's frame: the similarity (rigid, and scaled with
+/// `with_scale`) that best maps A onto the face, applied to A. #V by 3 in the face's units.
+/// Because that map is affine, caricature() without `pca` is exactly
+/// A_f + F (P - A_f) vertex by vertex: a page that has A_f caricatures at any factor itself.
+/// Throws for different vertex counts.
+Eigen::MatrixXd average_in_face_frame(const Mesh& face, const Mesh& average, bool with_scale = true);
+
 /// P' = A + F (P - A), computed with P aligned onto the average A (rigid, and scaled with
 /// `with_scale`) and mapped back, so P' lies in the face's own frame and size: F = 1 gives P,
 /// F = 0 the average where the face is, and |P' - A| = F |P - A| vertex by vertex. V of

@@ -4,6 +4,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace facerig {
 
@@ -25,5 +26,19 @@ std::string extension_of(const std::filesystem::path& path);
 /// A bare file name safe to join to a folder a client names files in: letters, digits, '.',
 /// '_', '-', not starting with '.', no "..", at most 128 characters (so no folder part).
 bool is_plain_file_name(const std::string& name);
+
+/// `text` made into a stem is_plain_file_name accepts: runs of other characters (and of '.')
+/// become one '-', none at either end, at most `max_length` characters; "file" when nothing
+/// is left. "Lee Perry-Smith's scan" -> "Lee-Perry-Smith-s-scan".
+std::string plain_stem(std::string_view text, std::size_t max_length = 48);
+
+/// `stem`, or the first of stem-2, stem-3, ... for which no file stem + e (e in `extensions`,
+/// e.g. ".glb", ".landmarks.json") exists in `folder`: a new name that overwrites nothing.
+std::string unused_stem(const std::filesystem::path& folder, const std::string& stem,
+                        const std::vector<std::string>& extensions);
+
+/// Orders names as people count: runs of digits compare by value ("face-7" < "face-10"),
+/// the rest by character.
+bool natural_less(std::string_view a, std::string_view b);
 
 }  // namespace facerig

@@ -71,7 +71,13 @@ TEST(Caricature, FactorOneIsTheFaceZeroTheAverageAndDistancesScale) {
       const Eigen::MatrixXd out = caricature::caricature(face, avg.mesh, o);
       const Eigen::VectorXd before = (face.V - at_face).rowwise().norm(), after = (out - at_face).rowwise().norm();
       EXPECT_LT((after - f * before).cwiseAbs().maxCoeff(), 1e-6) << f;
+      // The same as the definition worked in the average's frame: T^-1 (A + F (T P - A)).
+      const auto Tf = align::weighted_procrustes(face.V, avg.mesh.V, {}, scale);
+      const Eigen::MatrixXd in_average = avg.mesh.V + f * (Tf.apply(face.V) - avg.mesh.V);
+      const Eigen::MatrixXd direct = Tf.inverse().apply(in_average);
+      EXPECT_LT(worst(out, direct), 1e-6) << f;
     }
+    EXPECT_LT(worst(caricature::average_in_face_frame(face, avg.mesh, scale), at_face), 1e-9);
     o.pca = true;
     o.factor = 1;
     EXPECT_LT(worst(caricature::caricature(face, avg.mesh, o), face.V), 1e-6);
