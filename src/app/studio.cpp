@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -37,6 +38,7 @@
 #include "io/gltf.h"
 #include "io/mesh_io.h"
 #include "landmarks/facerig48.h"
+#include "rig/mouth_interior.h"
 #include "rig/rig.h"
 
 // Last: it pulls in system headers whose macros clash with Eigen's templates.
@@ -408,6 +410,30 @@ int run_studio(const StudioArgs& a) {
     for (Eigen::Index i = 0; i < Af.rows(); ++i)
       for (int c = 0; c < 3; ++c) *out++ = float(Af(i, c) * to_m);
     r.set_header("X-Vertices", std::to_string(Af.rows()));
+    r.set_content(std::move(bytes), "application/octet-stream");
+  }));
+
+  // The mouth interior of a face (rig/mouth_interior.h), for the page to draw behind the lips:
+  // little-endian int32 L, C, T; int32 loop[L]; float32 B[C*L] (row-major); float32 D[C*3]
+  // (metres, as the page's GLB); int32 F[T*3]; float32 colour[3] (linear RGB).
+  svr.Get("/api/mouth", guarded(st, [&](const httplib::Request& q, httplib::Response& r) {
+    if (!q.has_param("rig")) throw HttpError{400, "give the face: /api/mouth?rig=AREA/NAME"};
+    const rig::Rig face = read_face(st.resolve(q.get_param_value("rig")));
+    const rig::MouthInterior m = rig::mouth_interior(face.neutral);
+    const double to_m = metres_per_unit(face.neutral.units);
+    std::string bytes;
+    const auto put = [&bytes](auto v) { bytes.append(reinterpret_cast<const char*>(&v), sizeof v); };
+    put(std::int32_t(m.loop.size()));
+    put(std::int32_t(m.B.rows()));
+    put(std::int32_t(m.F.rows()));
+    for (int v : m.loop) put(std::int32_t(v));
+    for (Eigen::Index i = 0; i < m.B.rows(); ++i)
+      for (Eigen::Index j = 0; j < m.B.cols(); ++j) put(float(m.B(i, j)));
+    for (Eigen::Index i = 0; i < m.D.rows(); ++i)
+      for (int c = 0; c < 3; ++c) put(float(m.D(i, c) * to_m));
+    for (Eigen::Index i = 0; i < m.F.rows(); ++i)
+      for (int c = 0; c < 3; ++c) put(std::int32_t(m.F(i, c)));
+    for (int c = 0; c < 3; ++c) put(float(m.colour(c)));
     r.set_content(std::move(bytes), "application/octet-stream");
   }));
 

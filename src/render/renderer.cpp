@@ -6,9 +6,11 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 #include "core/error.h"
+#include "rig/mouth_interior.h"
 #include "core/text.h"
 
 namespace facerig::render {
@@ -172,6 +174,7 @@ struct Renderer::State {
   std::vector<float> corner_uv;  // per triangle corner
   Eigen::MatrixXd vertex_colours;
   bool textured = false;
+  std::optional<rig::MouthInterior> mouth;  // faces in template topology: drawn behind the lips
 
   void make_current() const { eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context); }
 };
@@ -278,7 +281,11 @@ void Renderer::set_mesh(const Mesh& mesh) {
   s_->V = mesh.V;
   s_->vertex_colours = mesh.VC;
   s_->textured = !mesh.texture.empty() && mesh.has_uv();
-  s_->corner_uv.assign(std::size_t(mesh.F.rows()) * 6, 0.0f);
+  // A face in template topology gets its mouth interior (an open mouth showed the background).
+  s_->mouth.reset();
+  if (rig::has_mouth_opening(mesh)) s_->mouth = rig::mouth_interior(mesh);
+  const Eigen::Index pocket = s_->mouth ? s_->mouth->F.rows() : 0;
+  s_->corner_uv.assign(std::size_t(mesh.F.rows() + pocket) * 6, 0.0f);
   if (s_->textured) {
     for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
       for (int c = 0; c < 3; ++c) {
@@ -323,7 +330,8 @@ Image Renderer::draw(const Camera& camera, const Eigen::MatrixXd& V_in, const Dr
   s_->make_current();
   const Eigen::MatrixXd N = vertex_normals(V, s_->F);
   const std::size_t corners = std::size_t(s_->F.rows()) * 3;
-  std::vector<float> pos(corners * 3), nrm(corners * 3), col(corners * 3);
+  const std::size_t pocket = s_->mouth ? std::size_t(s_->mouth->F.rows()) * 3 : 0;
+  std::vector<float> pos((corners + pocket) * 3), nrm((corners + pocket) * 3), col((corners + pocket) * 3);
   const Eigen::MatrixXd& C = o.colours.rows() ? o.colours : s_->vertex_colours;
   const int mode = o.colours.rows() ? 1 : (s_->textured ? 0 : 1);
   for (Eigen::Index f = 0; f < s_->F.rows(); ++f)
@@ -337,6 +345,20 @@ Image Renderer::draw(const Camera& camera, const Eigen::MatrixXd& V_in, const Dr
         col[k + std::size_t(d)] = C.rows() ? float(C(v, d)) : (d == 0 ? 0.78f : d == 1 ? 0.70f : 0.66f);
       }
     }
+  if (s_->mouth) {  // after the face's corners, in its own colour
+    const Eigen::MatrixXd P = rig::place_mouth_interior(*s_->mouth, V);
+    const Eigen::MatrixXd NP = vertex_normals(P, s_->mouth->F);
+    for (Eigen::Index f = 0; f < s_->mouth->F.rows(); ++f)
+      for (int c = 0; c < 3; ++c) {
+        const Eigen::Index v = s_->mouth->F(f, c);
+        const std::size_t k = corners * 3 + std::size_t(f * 3 + c) * 3;
+        for (int d = 0; d < 3; ++d) {
+          pos[k + std::size_t(d)] = float(P(v, d));
+          nrm[k + std::size_t(d)] = float(NP(v, d));
+          col[k + std::size_t(d)] = float(s_->mouth->colour(d));
+        }
+      }
+  }
   glBindVertexArray(s_->vao);
   const std::vector<float>* data[4] = {&pos, &nrm, nullptr, &col};
   for (int a : {0, 1, 3}) {
@@ -364,6 +386,10 @@ Image Renderer::draw(const Camera& camera, const Eigen::MatrixXd& V_in, const Dr
   glEnable(GL_POLYGON_OFFSET_FILL);
   glPolygonOffset(1.0f, 1.0f);
   glDrawArrays(GL_TRIANGLES, 0, GLsizei(corners));
+  if (pocket) {
+    glUniform1i(s_->u_mode, 1);
+    glDrawArrays(GL_TRIANGLES, GLint(corners), GLsizei(pocket));
+  }
   glDisable(GL_POLYGON_OFFSET_FILL);
 
   if (segments && segments->A.rows()) {

@@ -2,12 +2,14 @@
 // errors for bad sizes and views.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 #include "io/mesh_io.h"
 #include "render/canvas.h"
 #include "render/renderer.h"
 #include "rig/build.h"
+#include "rig/mouth_interior.h"
 #include "rig/rig.h"
 #include "test_support.h"
 
@@ -70,6 +72,27 @@ TEST(Render, PositionsChangeThePictureAndColoursReplaceTheTexture) {
   const Image c = r.draw(cam, {}, red);
   const auto* p = c.at(100, 100);
   EXPECT_GT(p[0], 3 * std::max<int>(1, std::max(p[1], p[2])));
+}
+
+TEST(Render, AnOpenMouthShowsADarkInteriorNotTheBackground) {
+  const rig::Rig& rig = test::sample_rig();
+  render::Renderer r(300, 300);
+  r.set_mesh(rig.neutral);
+  const Eigen::MatrixXd V = rig.neutral.V + rig.find("surprise")->D;  // the jaw drops
+  const auto cam = render::frame_camera(bounds(V), render::View::front, 1.0);
+  const Image im = r.draw(cam, V);
+  // The middle of the opening: between the inner lip centres (landmarks 16 and 20).
+  const Eigen::Vector3d mid = (V.row(16) + V.row(20)).transpose() / 2;
+  ASSERT_GT((V.row(16) - V.row(20)).norm(), 4.0) << "the sample's surprise opens the mouth (mm)";
+  const Eigen::Vector4f clip = cam.projection * cam.view * Eigen::Vector4f(float(mid.x()), float(mid.y()), float(mid.z()), 1);
+  const int x = int((clip.x() / clip.w() + 1) / 2 * 300), y = int((1 - clip.y() / clip.w()) / 2 * 300);
+  const auto* p = im.at(x, y);
+  EXPECT_FALSE(is_background(im, x, y));
+  EXPECT_LT(std::max({int(p[0]), int(p[1]), int(p[2])}), 90) << int(p[0]) << " " << int(p[1]) << " " << int(p[2]);
+  EXPECT_GE(p[0], p[2]);  // dark red-brown
+  // A mesh that is not a face in template topology has none.
+  EXPECT_FALSE(rig::has_mouth_opening(test::grid_mesh()));
+  EXPECT_TRUE(rig::has_mouth_opening(rig.neutral));
 }
 
 TEST(Render, BadSizesAndViewsAreClearErrors) {

@@ -97,6 +97,18 @@ try {
   check(shapes.includes('joy') && shapes.length >= 6, `the rig loads with its shapes (${shapes.join(', ')})`);
   await shot(page, 'loaded', 'the face');
 
+  // The open mouth shows a dark mouth interior, not the background through the hole.
+  const mouth = await studio(page, () => window.studio.mouth);
+  check(mouth && mouth.vertices > 100 && mouth.shapes === shapes.length, `a mouth interior of ${mouth?.vertices} vertices rides on the face's ${mouth?.shapes} shapes`);
+  await page.locator('#slider-surprise').fill('1');
+  await page.waitForTimeout(300);
+  const open = await studio(page, () => window.studio.mouthCentre());
+  const dist = (a, b) => a.reduce((t, v, i) => t + Math.abs(v - b[i]), 0);
+  check(open.gap > 0.004 && dist(open.rgb, open.background) > 24 && Math.max(...open.rgb) < 110 && open.rgb[0] > open.rgb[2],
+    `the open mouth (lips ${(open.gap * 1000).toFixed(1)} mm apart) shows a dark interior: rgb ${open.rgb} where the background is ${open.background}`);
+  await shot(page, 'mouth-open', 'the open mouth');
+  await page.locator('#slider-surprise').fill('0');
+
   await page.locator('#slider-joy').fill('0.8');
   const joy = (await studio(page, () => window.studio.weights())).joy;
   check(Math.abs(joy - 0.8) < 1e-6, `the joy slider sets the mesh's morph weight (${joy})`);

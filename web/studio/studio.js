@@ -164,9 +164,74 @@ async function showRig(url, ref) {
   scene.add(gltf.scene);
   buildSliders();
   applyWeights();
+  if (state.mouth && state.mouth.forRef === state.face?.ref) addMouth(state.shown);
   applyCaricature();
   refreshGuideFace();
   return gltf;
+}
+
+// --- the mouth interior ------------------------------------------------------------------------
+// A dark pocket behind the lips (rig/mouth_interior.h; the server sends it): each of its
+// vertices is B * (the lip line's vertices) + D, so its morph targets are B times the lips'
+// and it shares the face's weights array: it moves with every shape, speech and caricature.
+async function loadMouth(ref) {
+  const r = await fetch('/api/mouth?rig=' + encodeURIComponent(ref));
+  if (!r.ok) return null;  // not template topology: no pocket, the face still shows
+  const buf = await r.arrayBuffer();
+  const [L, C, T] = new Int32Array(buf, 0, 3);
+  let at = 12;
+  const take = (Type, n) => { const a = new Type(buf, at, n); at += n * 4; return a; };
+  const loop = take(Int32Array, L), B = take(Float32Array, C * L), D = take(Float32Array, C * 3), F = take(Int32Array, T * 3);
+  const colour = take(Float32Array, 3);
+  return { forRef: ref, L, C, loop, B, D, F, colour };
+}
+
+// B (C by L) times the lip vertices of `array` (a position or morph attribute's array).
+function blendLips(m, lipIndex, array, out, offset) {
+  for (let c = 0; c < m.C; c += 1) {
+    let x = 0, y = 0, z = 0;
+    for (let l = 0; l < m.L; l += 1) {
+      const w = m.B[c * m.L + l];
+      if (!w) continue;
+      const v = lipIndex[l] * 3;
+      x += w * array[v]; y += w * array[v + 1]; z += w * array[v + 2];
+    }
+    out[c * 3] = x + (offset ? offset[c * 3] : 0);
+    out[c * 3 + 1] = y + (offset ? offset[c * 3 + 1] : 0);
+    out[c * 3 + 2] = z + (offset ? offset[c * 3 + 2] : 0);
+  }
+}
+
+function addMouth(shown) {
+  const m = state.mouth, face = shown.meshes[0];
+  if (!m || !face) return;
+  const g = face.geometry, src = g.attributes._vertex_id ? g.attributes._vertex_id.array : null;
+  const glIndex = new Map();
+  for (let j = 0; j < g.attributes.position.count; j += 1) { const v = src ? src[j] : j; if (!glIndex.has(v)) glIndex.set(v, j); }
+  const lipIndex = Array.from(m.loop, (v) => glIndex.get(v));
+  if (lipIndex.some((j) => j === undefined)) return;
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(m.C * 3), 3));
+  geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(m.F), 1));
+  geometry.morphTargetsRelative = true;
+  geometry.morphAttributes.position = (g.morphAttributes.position || []).map((attr) => {
+    const d = new Float32Array(m.C * 3);
+    blendLips(m, lipIndex, attr.array, d, null);
+    return new THREE.BufferAttribute(d, 3);
+  });
+  const material = new THREE.MeshStandardMaterial({ color: new THREE.Color().setRGB(m.colour[0], m.colour[1], m.colour[2], THREE.LinearSRGBColorSpace), roughness: 1, metalness: 0, side: THREE.DoubleSide });
+  const pocket = new THREE.Mesh(geometry, material);
+  pocket.name = 'mouth interior';
+  pocket.morphTargetInfluences = face.morphTargetInfluences;  // the same array: the same weights
+  pocket.morphTargetDictionary = face.morphTargetDictionary;
+  pocket.userData.update = () => {
+    blendLips(m, lipIndex, g.attributes.position.array, geometry.attributes.position.array, m.D);
+    geometry.attributes.position.needsUpdate = true;
+    geometry.computeVertexNormals();
+    geometry.computeBoundingSphere();
+  };
+  face.add(pocket);
+  shown.mouth = pocket;
 }
 
 function setInfluences(w) {
@@ -207,6 +272,7 @@ function applyCaricature() {
     o.geometry.computeVertexNormals();
     o.geometry.computeBoundingSphere();
   });
+  if (s.mouth) s.mouth.userData.update();
   c.lastMs = performance.now() - t0;
 }
 
@@ -302,6 +368,7 @@ async function chooseFace(ref) {
   stopPlayback();
   state.face = { ref, url: o.dataset.url };
   $('rig').value = ref;
+  state.mouth = await loadMouth(ref);
   await showRig(o.dataset.url, ref);
   if (state.hasAverage) {
     const r = await fetch('/api/caricature-average?rig=' + encodeURIComponent(ref));
@@ -693,6 +760,29 @@ window.studio = {
     return (Math.max(...ys) - Math.min(...ys)) / 2 * rect.height;
   },
   nonBackgroundPixels() { return nonBackground(renderer.getContext()); },
+  // Where the middle of the open mouth is on screen (between vertices 16 and 20, the inner lip
+  // centres, posed as the weights pose them) and the colour drawn there.
+  mouthCentre() {
+    const face = state.shown?.meshes[0];
+    if (!face) return null;
+    const g = face.geometry, src = g.attributes._vertex_id?.array;
+    const find = (v) => { if (!src) return v; for (let j = 0; j < src.length; j += 1) if (src[j] === v) return j; return -1; };
+    const posed = (v) => {
+      const j = find(v), p = new THREE.Vector3().fromBufferAttribute(g.attributes.position, j);
+      (g.morphAttributes.position || []).forEach((a, k) => p.addScaledVector(new THREE.Vector3().fromBufferAttribute(a, j), face.morphTargetInfluences[k]));
+      return face.localToWorld(p);
+    };
+    const mid = posed(16).add(posed(20)).multiplyScalar(0.5);
+    const rect = renderer.domElement.getBoundingClientRect();
+    const v = mid.clone().project(camera);
+    const x = Math.round((v.x + 1) / 2 * rect.width), y = Math.round((1 - v.y) / 2 * rect.height);
+    const gl = renderer.getContext(), px = new Uint8Array(4);
+    gl.readPixels(x, gl.drawingBufferHeight - 1 - y, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    const bg = new Uint8Array(4);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, bg);
+    return { x: rect.left + x, y: rect.top + y, rgb: [px[0], px[1], px[2]], background: [bg[0], bg[1], bg[2]], gap: posed(16).distanceTo(posed(20)) };
+  },
+  get mouth() { const p = state.shown?.mouth; return p ? { vertices: p.geometry.attributes.position.count, shapes: p.geometry.morphAttributes.position.length } : null; },
   guidePixels() { return guide.renderer ? nonBackground(guide.renderer.getContext()) : 0; },
 };
 
