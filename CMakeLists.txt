@@ -85,7 +85,7 @@ facerig_stage(correspond STAGES core io landmarks geometry template align PRIVAT
 facerig_stage(rig STAGES core io landmarks geometry align correspond)
 facerig_stage(transfer STAGES core geometry align rig)
 facerig_stage(speech STAGES core io landmarks rig transfer PRIVATE PkgConfig::ESPEAK)
-facerig_stage(caricature STAGES core align)
+facerig_stage(caricature STAGES core geometry align)
 facerig_stage(reconstruct STAGES core io landmarks geometry align correspond rig caricature PRIVATE TBB::tbb)
 facerig_stage(render STAGES core io rig caricature PRIVATE PkgConfig::EPOXY PkgConfig::STB)
 facerig_stage(sample STAGES core geometry landmarks io)

@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
   ca->add_option("--average", car.average, "Average face from facerig average (.glb)")->required();
   ca->add_option("--factor", car.factor, "F: above 1 caricature, 0 to 1 anti-caricature")->capture_default_str();
   ca->add_flag("--pca", car.pca, "Exaggerate in the average's principal components, each by how unusual it is (its variance), not how large");
+  ca->add_option("--smooth", car.smooth, "Exaggerate only the smooth part of P - A (this strength; 0: all of it, detail and noise too)")->capture_default_str();
   ca->add_option("--align", car.align, "rigid or similarity (default: as the average was made)");
   ca->add_option("-o,--output", car.out, "Face or rig to write (.glb .obj .ply)")->required();
   ca->add_flag("--quiet", car.quiet, "No progress output");

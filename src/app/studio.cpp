@@ -394,22 +394,23 @@ int run_studio(const StudioArgs& a) {
     if (q.has_param("download")) r.set_header("Content-Disposition", "attachment; filename=\"" + p.filename().string() + "\"");
   }));
 
-  // The average carried into a face's frame, in metres as the page's GLB holds it: the page
-  // then caricatures at any factor by itself, P' = A_f + F (P - A_f), no request per change.
-  svr.Get("/api/caricature-average", guarded(st, [&](const httplib::Request& q, httplib::Response& r) {
+  // The caricature's direction for a face (caricature::caricature_direction), in metres as the
+  // page's GLB holds it: the page then caricatures at any factor by itself, P' = P + (F - 1) E,
+  // with no request per change.
+  svr.Get("/api/caricature-direction", guarded(st, [&](const httplib::Request& q, httplib::Response& r) {
     if (!st.average) throw HttpError{409, "this studio has no average face, so there is no caricature (start it with --average AVG.glb)"};
-    if (!q.has_param("rig")) throw HttpError{400, "give the face: /api/caricature-average?rig=AREA/NAME"};
+    if (!q.has_param("rig")) throw HttpError{400, "give the face: /api/caricature-direction?rig=AREA/NAME"};
     const rig::Rig face = read_face(st.resolve(q.get_param_value("rig")));
-    const Eigen::MatrixXd Af = caricature::average_in_face_frame(face.neutral, st.average->mesh,
-                                                                 caricature_with_scale(*st.average, ""));
+    caricature::CaricatureOptions o;
+    o.with_scale = caricature_with_scale(*st.average, "");
+    const Eigen::MatrixXd E = caricature::caricature_direction(face.neutral, st.average->mesh, o);
     const double to_m = metres_per_unit(face.neutral.units);
     // #V * 3 little-endian float32, x y z per vertex: 116 KB for the template, where JSON
     // (compressed by cpp-httplib with brotli) took a second.
-    std::string bytes(std::size_t(Af.size()) * sizeof(float), '\0');
+    std::string bytes(std::size_t(E.size()) * sizeof(float), '\0');
     auto* out = reinterpret_cast<float*>(bytes.data());
-    for (Eigen::Index i = 0; i < Af.rows(); ++i)
-      for (int c = 0; c < 3; ++c) *out++ = float(Af(i, c) * to_m);
-    r.set_header("X-Vertices", std::to_string(Af.rows()));
+    for (Eigen::Index i = 0; i < E.rows(); ++i)
+      for (int c = 0; c < 3; ++c) *out++ = float(E(i, c) * to_m);
     r.set_content(std::move(bytes), "application/octet-stream");
   }));
 

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "caricature/caricature.h"
 #include "transfer/transfer.h"
 
 namespace facerig::app {
@@ -104,6 +105,7 @@ struct CaricatureArgs {
   std::filesystem::path face, average, out;
   double factor = 1.5;
   bool pca = false;
+  double smooth = caricature::CaricatureOptions{}.smooth;
   std::string align;  // "", "rigid" or "similarity"
   bool quiet = false;
 };

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "geometry/smooth_field.h"
 
 namespace facerig::caricature {
 
@@ -25,13 +26,18 @@ Eigen::MatrixXd average_in_face_frame(const Mesh& face, const Mesh& average, boo
   return T.inverse().apply(A) / to_mm;
 }
 
+Eigen::MatrixXd caricature_direction(const Mesh& face, const Mesh& average, const CaricatureOptions& o) {
+  const Eigen::MatrixXd d = face.V - average_in_face_frame(face, average, o.with_scale);
+  if (!(o.smooth > 0)) return d;
+  geometry::SmoothFieldData data;
+  geometry::smooth_field_precomputation(face.F, face.V.rows(), o.smooth, data);
+  return geometry::smooth_field(data, d);
+}
+
 Eigen::MatrixXd caricature(const Mesh& face, const Mesh& average, const CaricatureOptions& o) {
   check_same_count(face, average);
   if (!std::isfinite(o.factor) || o.factor < 0) throw Error("caricature: the factor must be a number of at least 0");
-  if (!o.pca) {
-    const Eigen::MatrixXd Af = average_in_face_frame(face, average, o.with_scale);
-    return Af + o.factor * (face.V - Af);
-  }
+  if (!o.pca) return face.V + (o.factor - 1) * caricature_direction(face, average, o);
   const double to_mm = face.units.empty() ? 1.0 : metres_per_unit(face.units) * 1000.0;
   const double avg_mm = average.units.empty() ? 1.0 : metres_per_unit(average.units) * 1000.0;
   const Eigen::MatrixXd P = face.V * to_mm, A = average.V * avg_mm;

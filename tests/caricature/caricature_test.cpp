@@ -2,6 +2,8 @@
 // average scale by F; averaging one face returns it; mismatched topologies are refused.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <Eigen/Geometry>
 #include <map>
 
@@ -83,6 +85,31 @@ TEST(Caricature, FactorOneIsTheFaceZeroTheAverageAndDistancesScale) {
     EXPECT_LT(worst(caricature::caricature(face, avg.mesh, o), face.V), 1e-6);
     o.factor = 1.5;
     EXPECT_GT(worst(caricature::caricature(face, avg.mesh, o), face.V), 0.5);
+  }
+}
+
+TEST(Caricature, SmoothExaggeratesTheShapeAndKeepsTheDetailAsItIs) {
+  const Mesh& a = test::sample_rig(1).neutral;
+  const Mesh& b = test::sample_rig(2).neutral;
+  const auto avg = caricature::average_faces({a, b}, {"s1", "s2"});
+  Mesh rough = b;  // b with a 0.2 mm detail on every vertex (as pores, or correspondence noise)
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 0.2);
+  for (Eigen::Index i = 0; i < rough.V.rows(); ++i)
+    for (int c = 0; c < 3; ++c) rough.V(i, c) += noise(rng);
+  const double detail = (rough.V - b.V).norm();
+  for (double mu : {0.0, 30.0}) {
+    caricature::CaricatureOptions o;
+    o.factor = 2;
+    o.smooth = mu;
+    // The detail comes out doubled without smoothing, about as it went in with it.
+    const double out = (caricature::caricature(rough, avg.mesh, o) - caricature::caricature(b, avg.mesh, o)).norm() / detail;
+    if (mu == 0) EXPECT_NEAR(out, 2.0, 0.02) << mu;
+    else EXPECT_LT(out, 1.15) << mu;
+    // P + (F - 1) E, whatever the smoothing.
+    EXPECT_LT(worst(caricature::caricature(b, avg.mesh, o), b.V + caricature::caricature_direction(b, avg.mesh, o)), 1e-9);
+    o.factor = 1;
+    EXPECT_LT(worst(caricature::caricature(b, avg.mesh, o), b.V), 1e-12);
   }
 }
 

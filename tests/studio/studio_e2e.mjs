@@ -115,7 +115,7 @@ try {
 
   // Caricature in the page: no request, and fast.
   let requests = 0;
-  const count = (r) => { if (r.url().includes('/api/caricature')) requests += 1; };
+  const count = (r) => { if (r.url().includes('/api/caricature')) requests += 1; };  // (any caricature request)
   page.on('request', count);
   const times = [];
   for (const f of ['1.5', '0.5', '2']) {

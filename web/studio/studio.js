@@ -248,24 +248,24 @@ function weights() {
   return out;
 }
 
-// P' = A_f + F (P - A_f) on every vertex: the library's caricature (the server sends A_f, the
-// average in the face's frame), done here so the slider answers at once.
+// P' = P + (F - 1) E on every vertex: the library's caricature (the server sends E, the
+// face minus the average carried into its frame), done here so the slider answers at once.
 function applyCaricature() {
   const t0 = performance.now();
   const s = state.shown, c = state.caricature;
   if (!s) return;
-  const F = c.factor, A = c.basis && c.forRef === state.face?.ref ? c.basis : null;
+  const F = c.factor, E = c.basis && c.forRef === state.face?.ref ? c.basis : null;
   s.root.traverse((o) => {
     const kept = o.isMesh && restOf.get(o.geometry);
     if (!kept) return;
     const pos = o.geometry.attributes.position, rest = kept.rest, src = kept.source;
     const n = pos.count;
-    if (!A || (!src && n * 3 !== A.length) || F === 1) {
+    if (!E || (!src && n * 3 !== E.length) || F === 1) {
       pos.array.set(rest);
     } else {
       for (let j = 0; j < n; j += 1) {
         const v = (src ? src[j] : j) * 3;
-        for (let k = 0; k < 3; k += 1) pos.array[j * 3 + k] = A[v + k] + F * (rest[j * 3 + k] - A[v + k]);
+        for (let k = 0; k < 3; k += 1) pos.array[j * 3 + k] = rest[j * 3 + k] + (F - 1) * E[v + k];
       }
     }
     pos.needsUpdate = true;
@@ -371,7 +371,7 @@ async function chooseFace(ref) {
   state.mouth = await loadMouth(ref);
   await showRig(o.dataset.url, ref);
   if (state.hasAverage) {
-    const r = await fetch('/api/caricature-average?rig=' + encodeURIComponent(ref));
+    const r = await fetch('/api/caricature-direction?rig=' + encodeURIComponent(ref));
     if (!r.ok) throw new Error((await r.json().catch(() => ({}))).error || `the caricature could not be prepared (HTTP ${r.status})`);
     state.caricature.basis = new Float32Array(await r.arrayBuffer());
     state.caricature.forRef = ref;

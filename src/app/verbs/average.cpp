@@ -52,6 +52,7 @@ int run_caricature(const CaricatureArgs& a) {
   caricature::CaricatureOptions o;
   o.factor = a.factor;
   o.pca = a.pca;
+  o.smooth = a.smooth;
   o.with_scale = caricature_with_scale(average, a.align);
   if (a.pca && std::none_of(average.mesh.targets.begin(), average.mesh.targets.end(),
                             [](const MorphTarget& t) { return t.name.rfind("pc", 0) == 0; }))

@@ -121,8 +121,8 @@ int run_render(const RenderArgs& a) {
     auto [w, h] = a.size.empty() ? std::pair{640, 480} : render::parse_size(a.size);
     Eigen::MatrixXd V = r.neutral.V;
     if (!a.weights.empty()) {
-      const rig::Weights w = naming_option("--weights", [&] { return rig::parse_weights(a.weights); });
-      V = naming_file(a.in, [&] { return rig::pose(r, w); });
+      const rig::Weights weights = naming_option("--weights", [&] { return rig::parse_weights(a.weights); });
+      V = naming_file(a.in, [&] { return rig::pose(r, weights); });
     }
     render::Renderer ren(w, h);
     if (a.landmarks.empty()) {
