@@ -480,6 +480,7 @@ function refreshGuideFace() {
   if (guide.face) guide.scene.remove(guide.face);
   guide.face = state.shown.root.clone(true);
   guide.face.visible = true;
+  guide.face.traverse((o) => { if (o.morphTargetInfluences) o.morphTargetInfluences.fill(0); });  // the guide is neutral
   guide.scene.add(guide.face);
   frame(new THREE.Box3().setFromObject(guide.face), guide.camera, null, 1.05);
   showNextLandmark();
