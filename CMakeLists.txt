@@ -29,6 +29,9 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 # Speech: espeak-ng's C API (synthesis and phoneme events).
 pkg_check_modules(ESPEAK REQUIRED IMPORTED_TARGET espeak-ng)
+# Recorded voices: reading WAV, FLAC and Ogg (libsndfile) at any rate (libsamplerate).
+pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
 
 set(FACERIG_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-missing-field-initializers)
 
@@ -84,7 +87,7 @@ facerig_stage(align STAGES core geometry landmarks template PRIVATE nanoflann::n
 facerig_stage(correspond STAGES core io landmarks geometry template align PRIVATE TBB::tbb)
 facerig_stage(rig STAGES core io landmarks geometry align correspond)
 facerig_stage(transfer STAGES core geometry align rig)
-facerig_stage(speech STAGES core io landmarks rig transfer PRIVATE PkgConfig::ESPEAK)
+facerig_stage(speech STAGES core io landmarks rig transfer PRIVATE PkgConfig::ESPEAK PkgConfig::SNDFILE PkgConfig::SAMPLERATE)
 facerig_stage(caricature STAGES core geometry align)
 facerig_stage(reconstruct STAGES core io landmarks geometry align correspond rig caricature PRIVATE TBB::tbb)
 facerig_stage(render STAGES core io rig caricature PRIVATE PkgConfig::EPOXY PkgConfig::STB)

@@ -12,8 +12,8 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libtbb-dev
   # rendering: offscreen OpenGL through EGL (Mesa's software renderer), labels, video
   libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri fonts-dejavu-core ffmpeg
-  # speech: text to speech with phoneme events
-  libespeak-ng-dev espeak-ng-data
+  # speech: text to speech with phoneme events; recorded voices (WAV, FLAC, Ogg at any rate)
+  libespeak-ng-dev espeak-ng-data libsndfile1-dev libsamplerate0-dev
   # the studio: a local HTTP server, and a real browser for its end-to-end tests
   libcpp-httplib-dev chromium
   # tests and benchmarks

@@ -155,10 +155,12 @@ int main(int argc, char** argv) {
   tr->add_flag("--quiet", tra.quiet, "No progress output");
 
   SpeakArgs spk;
-  auto* sp = app.add_subcommand("speak", "Speak typed text: espeak-ng audio and phonemes, visemes with coarticulation, blinks and an expression; writes OUT.wav, OUT.visemes.json, OUT.glb (and OUT.mp4)");
+  auto* sp = app.add_subcommand("speak", "Speak typed text (espeak-ng audio and phonemes) or a recorded voice with its transcript (--audio): visemes with coarticulation, blinks and an expression; writes OUT.wav, OUT.visemes.json, OUT.glb (and OUT.mp4)");
   sp->add_option("rig", spk.rig, "Rig (.glb) with viseme_* shapes, or any rig with --visemes")->required();
   sp->add_option("text", spk.text, "The text, UTF-8");
+  sp->add_option("--text", spk.text, "The text (the same as the positional); with --audio, the recording's transcript");
   sp->add_option("--text-file", spk.text_file, "Read the text from this UTF-8 file instead");
+  sp->add_option("--audio", spk.audio, "A recorded voice (WAV, FLAC, Ogg; any rate, any channels) to time the visemes to; --text is its transcript; OUT.wav is this recording");
   sp->add_option("--lang", spk.lang, "espeak-ng voice: en-us, pt-br, pt")->capture_default_str();
   sp->add_option("--visemes", spk.visemes, "A viseme rig (viseme_* and eyes_closed shapes, template topology): its shapes are transferred onto the rig first");
   sp->add_option("--expression", spk.expression, "Shapes held while speaking, e.g. joy=0.4");

@@ -125,6 +125,7 @@ int run_transfer(const TransferArgs& args);
 
 struct SpeakArgs {
   std::filesystem::path rig, out, visemes, text_file;
+  std::filesystem::path audio;  // a recorded voice to time the visemes to (with its transcript)
   std::string text, lang = "en-us", expression;
   unsigned seed = 1;
   double fps = 30;

@@ -44,8 +44,14 @@ int give_visemes(rig::Rig& r, const rig::Rig* visemes) {
 Spoken speak(const rig::Rig& r, const std::string& text, const SpeakOptions& o) {
   for (const auto& [name, w] : o.expression)
     if (!r.find(name)) throw Error("the rig has no shape \"" + name + "\" for the expression");
+  return speak(r, synthesise(text, o.language), text, o);
+}
+
+Spoken speak(const rig::Rig& r, Speech speech, const std::string& text, const SpeakOptions& o) {
+  for (const auto& [name, w] : o.expression)
+    if (!r.find(name)) throw Error("the rig has no shape \"" + name + "\" for the expression");
   Spoken out;
-  out.speech = synthesise(text, o.language);
+  out.speech = std::move(speech);
   out.cues = cues_of(out.speech);
   MotionOptions mo;
   mo.fps = o.fps;

@@ -45,6 +45,10 @@ struct Spoken {
 /// when the rig lacks a viseme shape or a shape of the expression.
 Spoken speak(const rig::Rig& rig, const std::string& text, const SpeakOptions& options = {});
 
+/// The same with the sound and its phoneme times given (a recording aligned by
+/// speech/recording.h); `title` names the animation. options.language is not used.
+Spoken speak(const rig::Rig& rig, Speech speech, const std::string& title, const SpeakOptions& options = {});
+
 /// The viseme timeline (OUT.visemes.json, conventions.md): audio file name, duration,
 /// language, text, cues, fps and tracks.
 nlohmann::ordered_json timeline_json(const Spoken& spoken, const std::string& text, const std::string& language,

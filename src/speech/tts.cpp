@@ -37,7 +37,7 @@ int on_synth(short* wav, int n, espeak_EVENT* events) {
 
 }  // namespace
 
-Speech synthesise(const std::string& text, const std::string& language) {
+Speech synthesise(const std::string& text, const std::string& language, const SynthesisOptions& o) {
   bool blank = true;
   for (unsigned char ch : text) blank = blank && (std::isspace(ch) != 0);
   if (blank) throw Error("speech: the text is empty");
@@ -48,8 +48,12 @@ Speech synthesise(const std::string& text, const std::string& language) {
     if (espeak_rate <= 0) throw Error("speech: espeak-ng does not start (is espeak-ng-data installed? tools/setup.sh installs it)");
     espeak_SetSynthCallback(on_synth);
   }
-  if (espeak_SetVoiceByName(language.c_str()) != EE_OK)
-    throw Error("speech: espeak-ng has no voice \"" + language + "\" (try en-us, pt-br or pt)");
+  const std::string voice = o.variant.empty() ? language : language + "+" + o.variant;
+  if (espeak_SetVoiceByName(voice.c_str()) != EE_OK)
+    throw Error("speech: espeak-ng has no voice \"" + voice + "\" (try en-us, pt-br or pt)");
+  // (Set every time: espeak-ng keeps them between calls.)
+  espeak_SetParameter(espeakRATE, std::clamp(o.rate, 80, 450), 0);
+  espeak_SetParameter(espeakPITCH, std::clamp(o.pitch, 0, 100), 0);
   Speech s;
   s.sample_rate = espeak_rate;
   s.language = language;

@@ -21,10 +21,18 @@ struct Speech {
   double duration() const { return sample_rate > 0 ? double(samples.size()) / sample_rate : 0; }
 };
 
+/// How espeak-ng speaks: its defaults, or another voice (for measuring alignment against a
+/// voice other than the one aligned with).
+struct SynthesisOptions {
+  int rate = 175;       // words per minute (espeak-ng's default)
+  int pitch = 50;       // 0 to 100
+  std::string variant;  // an espeak-ng voice variant ("f3", "m2", "klatt"...): language+variant
+};
+
 /// Synthesises UTF-8 `text` in `language` (an espeak-ng voice: "en-us", "pt-br", "pt", ...).
 /// Throws facerig::Error for empty text, an unknown voice (naming it) or a synthesis failure.
 /// espeak-ng keeps global state: calls are serialised.
-Speech synthesise(const std::string& text, const std::string& language);
+Speech synthesise(const std::string& text, const std::string& language, const SynthesisOptions& options = {});
 
 /// Writes 16-bit mono PCM WAV, atomically.
 void write_wav(const std::filesystem::path& path, const Speech& speech);

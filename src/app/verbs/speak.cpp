@@ -12,6 +12,8 @@
 #include "render/video.h"
 #include "rig/animate.h"
 #include "rig/rig.h"
+#include "speech/audio.h"
+#include "speech/recording.h"
 #include "speech/speak.h"
 
 namespace facerig::app {
@@ -23,6 +25,8 @@ Spoken speak_to_files(const SpeakArgs& a) {
     if (!text.empty()) throw Error("speak: give the text or --text-file, not both");
     text = read_file(a.text_file);
   }
+  if (!a.audio.empty() && text.empty())
+    throw Error("speak --audio: give the recording's transcript with --text or --text-file (recognising speech without a transcript is not done yet)");
   rig::Rig r = rig::read_rig(a.rig);
   int builtin = 0;
   if (!a.visemes.empty()) {
@@ -41,7 +45,18 @@ Spoken speak_to_files(const SpeakArgs& a) {
     if (!r.find(name)) throw file_error(a.rig, "has no shape \"" + name + "\" for --expression");
     o.expression[name] = w;
   }
-  const speech::Spoken s = speech::speak(r, text, o);
+  nlohmann::ordered_json alignment;
+  speech::Spoken s;
+  if (!a.audio.empty()) {
+    // The user's recording: the transcript's phonemes timed to it (speech/recording.h).
+    const speech::Audio recording = speech::read_audio(a.audio);
+    speech::AlignedRecording aligned = speech::align_recording(recording, text, a.lang, a.audio.string());
+    alignment = {{"recording", a.audio.filename().string()}, {"speech_seconds", aligned.speech_seconds},
+                 {"synthetic_seconds", aligned.synthetic_seconds}, {"path_cost", aligned.path_cost}, {"ms", aligned.ms}};
+    s = speech::speak(r, std::move(aligned.speech), text, o);
+  } else {
+    s = speech::speak(r, text, o);
+  }
   if (builtin > 0 && !a.quiet)
     std::printf("%s: %d shapes built in on the template (jaw, lips, eyelids): the rig had none of them\n",
                 a.rig.filename().string().c_str(), builtin);
@@ -50,7 +65,9 @@ Spoken speak_to_files(const SpeakArgs& a) {
   out.duration = s.speech.duration();
   const fs::path wav = a.out.string() + ".wav", json = a.out.string() + ".visemes.json", glb = a.out.string() + ".glb";
   speech::write_wav(wav, s.speech);
-  write_file_atomically(json, speech::timeline_json(s, text, a.lang, wav.filename().string()).dump() + "\n");
+  nlohmann::ordered_json timeline = speech::timeline_json(s, text, a.lang, wav.filename().string());
+  if (!alignment.is_null()) timeline["alignment"] = alignment;
+  write_file_atomically(json, timeline.dump() + "\n");
   rig::write_animated_rig(glb, r, s.animation,
                           {{"text", text}, {"language", a.lang}, {"fps", s.tracks.fps}, {"audio", wav.filename().string()}});
   out.written = {wav, json, glb};

@@ -1,0 +1,27 @@
+// Dynamic time warping (Sakoe and Chiba 1978): the monotonic alignment of two feature
+// sequences with the least total distance, inside a band around their diagonal.
+#pragma once
+#include <Eigen/Core>
+#include <utility>
+#include <vector>
+
+namespace facerig::speech {
+
+struct DtwOptions {
+  /// Half-width of the Sakoe-Chiba band around the line from (0, 0) to (#A, #B), as a fraction
+  /// of the longer sequence, and at least `min_band` frames.
+  double band = 0.2;
+  int min_band = 60;
+};
+
+struct DtwPath {
+  std::vector<std::pair<int, int>> steps;  // (i, j) from (0, 0) to (#A - 1, #B - 1)
+  double cost = 0;                         // mean distance along the path
+};
+
+/// Aligns the rows of A (#A by d) with the rows of B (#B by d), distance Euclidean, with the
+/// symmetric step pattern (a diagonal step counts its distance twice, so a straight path is
+/// not favoured over a bent one). Throws for empty inputs or different d.
+DtwPath dtw(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, const DtwOptions& options = {});
+
+}  // namespace facerig::speech

@@ -1,0 +1,31 @@
+// Spectral features of speech for alignment: mel-frequency cepstral coefficients (Davis and
+// Mermelstein 1980) with log energy and their deltas, normalised per utterance (cepstral mean
+// and variance normalisation), so that two voices saying the same words look alike.
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+namespace facerig::speech {
+
+struct FeatureOptions {
+  double window_s = 0.025;  // Hamming window
+  double hop_s = 0.010;     // one frame per 10 ms
+  int filters = 26;         // triangular mel filters, 80 Hz to 7.6 kHz (or Nyquist)
+  /// Cepstra c1..cN (c0 replaced by the log energy). Few: the higher cepstra carry the
+  /// speaker's fine spectral detail, not the phoneme. Aligning espeak-ng's default voice to its
+  /// female variant f3 (bench/lipsync_bench), the boundary error's 95th percentile was 99-135 ms
+  /// with 12, 24-41 ms with 8 and 22-34 ms with 6 (median 11-18, 5-7, 4-6 ms).
+  int coefficients = 8;
+  bool deltas = true;       // append first differences (over +-2 frames)
+  bool normalise = true;    // per-utterance mean 0, variance 1 per column
+};
+
+/// #frames by d features of mono `samples` at `sample_rate` Hz (d = 1 + coefficients, twice
+/// that with deltas); frame f covers [f hop, f hop + window). Fewer samples than one window:
+/// no rows.
+Eigen::MatrixXf mfcc(const std::vector<float>& samples, int sample_rate, const FeatureOptions& options = {});
+
+/// Per frame, the log energy in dB (10 log10 of the mean square), as mfcc frames them.
+std::vector<float> frame_energy_db(const std::vector<float>& samples, int sample_rate, const FeatureOptions& options = {});
+
+}  // namespace facerig::speech
