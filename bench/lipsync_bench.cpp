@@ -97,6 +97,7 @@ speech::Audio degrade(const speech::Audio& clean, double snr_db, unsigned seed) 
 
 struct Result {
   std::vector<double> errors_ms;
+  std::vector<double> bilabial_ms;  // the onsets of p, b, m: where the lips must close
   double audio_s = 0, align_ms = 0;
   int skipped = 0;
 };
@@ -120,7 +121,12 @@ void measure(const std::string& text, const std::string& lang, const Condition& 
       return;
     }
   }
-  for (std::size_t i = 1; i < got.size(); ++i) r.errors_ms.push_back(1000 * std::abs(got[i].time - truth.phonemes[i].time));
+  for (std::size_t i = 1; i < got.size(); ++i) {
+    const double e = 1000 * std::abs(got[i].time - truth.phonemes[i].time);
+    r.errors_ms.push_back(e);
+    const std::string& p = truth.phonemes[i].phoneme;
+    if (p == "p" || p == "b" || p == "m") r.bilabial_ms.push_back(e);
+  }
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -129,8 +135,12 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, std::size_t(p * double(v.size() - 1) + 0.5))];
 }
 
+std::string within(const std::vector<double>& v, double ms) {
+  return std::to_string(std::count_if(v.begin(), v.end(), [&](double e) { return e <= ms; })) + "/" + std::to_string(v.size());
+}
+
 void table() {
-  std::printf("%-6s %-34s %9s %9s %9s %9s %8s\n", "lang", "recording", "bounds", "median", "p95", "mean", "x real");
+  std::printf("%-6s %-34s %7s %9s %9s %9s %8s %14s\n", "lang", "recording", "bounds", "median", "p95", "mean", "x real", "p/b/m <= 40 ms");
   for (const auto& [lang, sentences] : {std::pair{std::string("en-us"), kEnglish}, std::pair{std::string("pt-br"), kPortuguese}}) {
     Result all;
     for (const Condition& c : conditions()) {
@@ -139,15 +149,16 @@ void table() {
       for (const auto& s : sentences) measure(s, lang, c, seed++, r);
       double mean = 0;
       for (double e : r.errors_ms) mean += e / double(std::max<std::size_t>(1, r.errors_ms.size()));
-      std::printf("%-6s %-34s %9zu %7.1f ms %6.1f ms %6.1f ms %7.0fx%s\n", lang.c_str(), c.name.c_str(), r.errors_ms.size(),
+      std::printf("%-6s %-34s %7zu %6.1f ms %6.1f ms %6.1f ms %7.0fx %9s%s\n", lang.c_str(), c.name.c_str(), r.errors_ms.size(),
                   percentile(r.errors_ms, 0.5), percentile(r.errors_ms, 0.95), mean, r.audio_s / (r.align_ms / 1000),
-                  r.skipped ? (" (" + std::to_string(r.skipped) + " skipped)").c_str() : "");
+                  within(r.bilabial_ms, 40).c_str(), r.skipped ? (" (" + std::to_string(r.skipped) + " skipped)").c_str() : "");
       all.errors_ms.insert(all.errors_ms.end(), r.errors_ms.begin(), r.errors_ms.end());
+      all.bilabial_ms.insert(all.bilabial_ms.end(), r.bilabial_ms.begin(), r.bilabial_ms.end());
       all.audio_s += r.audio_s;
       all.align_ms += r.align_ms;
     }
-    std::printf("%-6s %-34s %9zu %7.1f ms %6.1f ms %9s %7.0fx\n", lang.c_str(), "ALL", all.errors_ms.size(), percentile(all.errors_ms, 0.5),
-                percentile(all.errors_ms, 0.95), "", all.audio_s / (all.align_ms / 1000));
+    std::printf("%-6s %-34s %7zu %6.1f ms %6.1f ms %9s %7.0fx %9s\n", lang.c_str(), "ALL", all.errors_ms.size(), percentile(all.errors_ms, 0.5),
+                percentile(all.errors_ms, 0.95), "", all.audio_s / (all.align_ms / 1000), within(all.bilabial_ms, 40).c_str());
   }
   std::fflush(stdout);
 }

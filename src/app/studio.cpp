@@ -7,6 +7,7 @@
 //               it when they came along; a name already taken gets -2, -3 (never overwritten)
 //   landmarks/  files placed with the landmark tool, <scan stem>.landmarks.json
 //   speech/     the last kSpeechKept utterances (WAV, viseme track, GLB); older ones deleted
+//               (uploads/ also keeps recorded voices, .wav .flac .ogg, as sent)
 // Errors reach the page in plain words: workspace paths as AREA/NAME, no other path of this
 // machine, no command-line options.
 #include "app/studio.h"
@@ -39,6 +40,7 @@
 #include "io/mesh_io.h"
 #include "landmarks/facerig48.h"
 #include "rig/mouth_interior.h"
+#include "speech/audio.h"
 #include "rig/rig.h"
 
 // Last: it pulls in system headers whose macros clash with Eigen's templates.
@@ -60,6 +62,7 @@ struct HttpError {
 const std::vector<std::string> kAreas = {"rigs", "out", "uploads", "landmarks", "speech"};
 const std::vector<std::string> kMeshTypes = {".ply", ".obj", ".glb"};
 const std::vector<std::string> kImageTypes = {".png", ".jpg", ".jpeg"};
+const std::vector<std::string> kSoundTypes = {".wav", ".flac", ".ogg"};
 constexpr std::size_t kSpeechKept = 24;  // utterances kept in speech/ (a page plays one at a time)
 
 bool one_of(const std::string& ext, const std::vector<std::string>& list) {
@@ -226,8 +229,8 @@ json upload(Studio& st, const httplib::Request& q) {
   const auto texture = part("texture");
   const auto marks = part("landmarks");
   const std::string ext = extension_of(file.filename);
-  if (!one_of(ext, kMeshTypes) && !one_of(ext, kImageTypes) && ext != ".json")
-    throw HttpError{415, "'" + file.filename + "': the studio takes scans (.ply .obj .glb), landmark files (.json) and images (.png .jpg)"};
+  if (!one_of(ext, kMeshTypes) && !one_of(ext, kImageTypes) && !one_of(ext, kSoundTypes) && ext != ".json")
+    throw HttpError{415, "'" + file.filename + "': the studio takes scans (.ply .obj .glb), landmark files (.json), images (.png .jpg) and recordings (.wav .flac .ogg)"};
   if (texture && !one_of(extension_of(texture->filename), kImageTypes))
     throw HttpError{415, "'" + texture->filename + "': a texture must be a .png or .jpg image"};
   if (marks && extension_of(marks->filename) != ".json")
@@ -242,7 +245,16 @@ json upload(Studio& st, const httplib::Request& q) {
     const std::string name = unused_stem(uploads, stem, {ext}) + ext;
     if (ext == ".json") landmarks::parse_landmarks(file.content, file.filename);  // refuse a broken file now
     write_file_atomically(uploads / name, file.content);
-    return {{"ref", "uploads/" + name}, {"url", Studio::url("uploads", name)}, {"name", file.filename}, {"bytes", file.content.size()}};
+    json answer = {{"ref", "uploads/" + name}, {"url", Studio::url("uploads", name)}, {"name", file.filename}, {"bytes", file.content.size()}};
+    if (one_of(ext, kSoundTypes)) {  // a recording: refused now if it is not one (the file goes again)
+      try {
+        answer["seconds"] = speech::read_audio(uploads / name).duration();
+      } catch (...) {
+        fs::remove(uploads / name);
+        throw HttpError{422, "'" + file.filename + "' is not a recording the studio can read (WAV, FLAC or Ogg)"};
+      }
+    }
+    return answer;
   }
   // The scan, read from a folder of its own with the texture it names beside it.
   Incoming in(st, ++st.counter);
@@ -450,7 +462,11 @@ int run_studio(const StudioArgs& a) {
     if (s.lang != "en-us" && s.lang != "pt-br") throw HttpError{400, "the language must be en-us or pt-br, not '" + s.lang + "'"};
     s.expression = j.value("expression", "");
     s.quiet = true;
-    Job job(st, "speaking");
+    if (j.contains("audio")) {  // a recorded voice (uploaded) and its transcript
+      s.audio = st.resolve(field(j, "audio"));
+      if (!one_of(extension_of(s.audio), kSoundTypes)) throw HttpError{400, "the recording must be a .wav, .flac or .ogg upload"};
+    }
+    Job job(st, s.audio.empty() ? "speaking" : "timing the visemes to the recording");
     const std::string name = plain_stem(stem_of(rig), 32) + "-says-" + std::to_string(++st.counter);
     s.out = st.root / "speech" / name;
     const Spoken spoken = speak_to_files(s);

@@ -13,6 +13,8 @@
 #include "core/files.h"
 #include "landmarks/facerig48.h"
 #include "rig/rig.h"
+#include "speech/audio.h"
+#include "speech/tts.h"
 #include "test_support.h"
 
 // Last: it pulls in system headers whose macros clash with Eigen's templates.
@@ -288,6 +290,11 @@ TEST(StudioBrowser, FeaturesCombineAndTheLandmarkToolWorksAtTwoWindowSizesInChro
   auto glb = test::run_cli("convert '" + (subject / "neutral.ply").string() + "' -o '" + (in / "neutral.glb").string() + "' --quiet");
   ASSERT_EQ(glb.exit_code, 0) << glb.output;
   write_file_atomically(in / "broken.ply", read_file(subject / "neutral.ply").substr(0, 3000));  // a truncated binary PLY
+  speech::SynthesisOptions other;  // a recorded voice: another voice than the studio's, slower
+  other.variant = "m3";
+  other.rate = 150;
+  const speech::Speech said = speech::synthesise("Hello world, this is a talking face.", "en-us", other);
+  speech::write_audio(in / "voice.wav", speech::from_pcm16(said.samples, said.sample_rate));
   const fs::path shots = fs::path(FACERIG_BINARY_DIR) / "studio-screenshots";
   // (Built with append: GCC 12 warns falsely on "'" + std::string.)
   std::string cmd = "node ";

@@ -20,6 +20,7 @@ const state = {
   weights: {},                // slider values by shape name; they survive every reload
   caricature: { factor: 1, basis: null, forRef: null, lastMs: 0 },
   playback: null,             // {kind: 'speech'|'animation', action, duration, audio?, started, samples, audioClock}
+  recording: null,            // a recorded voice uploaded for speech: {ref, seconds}
   lastPlayback: null,
   landmark: { names: [], where: {}, active: false, root: null, scanRef: null, scanName: null, toFile: 1000,
     points: [], markers: [], saved: null, download: null, error: null },
@@ -403,11 +404,80 @@ function stopPlayback() {
   updateControls();
 }
 
+// --- a recorded voice: uploaded, or recorded here (decoded by the browser, sent as WAV) -----------
+async function uploadFile(file, name = file.name) {
+  const limit = state.maxUploadMb * 1024 * 1024;
+  if (file.size > limit) throw new Error(`${name} is ${(file.size / 1048576).toFixed(0)} MB: this studio takes files up to ${state.maxUploadMb} MB`);
+  const form = new FormData();
+  form.append('file', file, name);
+  return api('/api/upload', { method: 'POST', body: form });
+}
+
+function showRecording() {
+  const r = state.recording;
+  $('recording-forget').hidden = !r;
+  $('recording-state').textContent = r ? `your voice: ${r.ref.split('/')[1]} (${r.seconds.toFixed(1)} s); the text above must be what it says`
+    : 'with a recording, the text above is what it says: the face speaks in that voice';
+}
+
+async function useRecordingFile(file) {
+  if (!['.wav', '.flac', '.ogg'].includes(ext(file.name))) throw new Error(`${file.name}: a recording must be .wav, .flac or .ogg`);
+  state.recording = await uploadFile(file);
+  $('speak-audio').value = '';
+  showRecording();
+  return 'recording ready: press Speak';
+}
+
+// 16-bit mono PCM WAV of an AudioBuffer (its channels averaged).
+function wavOf(buffer) {
+  const n = buffer.length, rate = buffer.sampleRate, out = new DataView(new ArrayBuffer(44 + 2 * n));
+  const text = (at, s) => { for (let i = 0; i < s.length; i += 1) out.setUint8(at + i, s.charCodeAt(i)); };
+  text(0, 'RIFF'); out.setUint32(4, 36 + 2 * n, true); text(8, 'WAVEfmt '); out.setUint32(16, 16, true);
+  out.setUint16(20, 1, true); out.setUint16(22, 1, true); out.setUint32(24, rate, true); out.setUint32(28, 2 * rate, true);
+  out.setUint16(32, 2, true); out.setUint16(34, 16, true); text(36, 'data'); out.setUint32(40, 2 * n, true);
+  const channels = Array.from({ length: buffer.numberOfChannels }, (_, c) => buffer.getChannelData(c));
+  for (let i = 0; i < n; i += 1) {
+    let v = 0;
+    for (const ch of channels) v += ch[i] / channels.length;
+    out.setInt16(44 + 2 * i, Math.max(-1, Math.min(1, v)) * 32767, true);
+  }
+  return new Blob([out], { type: 'audio/wav' });
+}
+
+async function toggleRecord() {
+  if (state.recorder) { state.recorder.stop(); return ''; }
+  if (!navigator.mediaDevices?.getUserMedia) throw new Error('this browser gives the page no microphone (open the studio at http://127.0.0.1, or upload a file)');
+  let stream;
+  try { stream = await navigator.mediaDevices.getUserMedia({ audio: true }); } catch (e) { throw new Error('the microphone was not allowed, or there is none: upload a recording instead'); }
+  const chunks = [];
+  const rec = new MediaRecorder(stream);
+  state.recorder = rec;
+  rec.ondataavailable = (e) => chunks.push(e.data);
+  rec.onstop = () => {
+    stream.getTracks().forEach((t) => t.stop());
+    state.recorder = null;
+    $('record').textContent = 'Record';
+    job('speak-msg', 'reading the recording', async () => {
+      const ctx = new AudioContext();
+      const decoded = await ctx.decodeAudioData(await new Blob(chunks).arrayBuffer());
+      ctx.close();
+      return useRecordingFile(new File([wavOf(decoded)], 'recording.wav', { type: 'audio/wav' }));
+    });
+  };
+  rec.start();
+  $('record').textContent = 'Stop recording';
+  $('record').disabled = false;
+  say('speak-msg', 'recording… say the text above, then press Stop recording', 'busy');
+  return '';
+}
+
 async function speak() {
   if (!state.face) throw new Error('choose a face first');
   const text = $('text').value.trim();
-  if (!text) throw new Error('type something for the face to say');
-  const res = await post('/api/speak', { rig: state.face.ref, text, lang: $('lang').value });
+  if (!text) throw new Error(state.recording ? 'type what the recording says' : 'type something for the face to say');
+  const body = { rig: state.face.ref, text, lang: $('lang').value };
+  if (state.recording) body.audio = state.recording.ref;
+  const res = await post('/api/speak', body);
   stopPlayback();
   await showRig(res.rig, res.ref);  // the same face with its visemes and the utterance's animation
   const audio = new Audio(res.audio);
@@ -678,7 +748,10 @@ $('rig').addEventListener('change', () => job('face-msg', 'loading the face', ()
 $('reset').addEventListener('click', resetSliders);
 $('play').addEventListener('click', playAnimation);
 $('stop').addEventListener('click', stopPlayback);
-$('speak').addEventListener('click', () => job('speak-msg', 'making the speech', speak));
+$('speak').addEventListener('click', () => job('speak-msg', state.recording ? 'timing the face to the recording' : 'making the speech', speak));
+$('speak-audio').addEventListener('change', () => job('speak-msg', 'uploading the recording', () => useRecordingFile($('speak-audio').files[0])));
+$('record').addEventListener('click', () => { if (state.recorder) state.recorder.stop(); else toggleRecord().catch((e) => say('speak-msg', plain(e), 'error')); });
+$('recording-forget').addEventListener('click', () => { state.recording = null; showRecording(); say('speak-msg', ''); });
 $('caricature').addEventListener('input', caricatureInput);
 $('caricature-save').addEventListener('click', () => job('caricature-msg', 'saving the caricature', saveCaricature));
 $('transfer').addEventListener('click', () => job('transfer-msg', 'transferring', transfer));
@@ -741,6 +814,7 @@ window.studio = {
   },
   get playing() { return !!state.playback; },
   get speaking() { return state.playback?.kind === 'speech'; },
+  get recording() { return state.recording || null; },
   get speech() { const s = state.playback || state.lastPlayback; return s ? { kind: s.kind, duration: s.duration, samples: s.samples, audioClock: !!s.audioClock, done: !!s.done } : null; },
   get landmarks() { const l = state.landmark; return { active: l.active, placed: l.points.length, saved: l.saved, download: l.download, error: l.error, scanLoaded: !!l.root, next: l.names[l.points.length] || null }; },
   // A point in the landmark scan's file coordinates -> where it is on the screen.
