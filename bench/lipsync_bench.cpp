@@ -6,16 +6,17 @@
 // changed in tempo (140 and 210 words a minute against 175: -20 %, +20 %) and pitch, with room
 // reverberation (an exponentially decaying noise response, RT60 0.3 s) and noise at 20 dB SNR.
 // The truth is that voice's own phoneme events; the error of a boundary is the distance
-// between the aligned time and the true one. A voice of another synthesiser (festival, flite)
-// would be a harder test; they were not installed here. No recording of a real person is used.
+// between the aligned time and the true one. A second table does the same with festival's
+// voices (another synthesiser), where it is installed. No recording of a real person is used.
 //
 // Run: build/bench/lipsync_bench            (the accuracy table, then the speed benchmarks)
-//      build/bench/lipsync_bench --table-only
+//      build/bench/lipsync_bench --table-only [--festival]   (--festival: festival's voices too)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -163,6 +164,84 @@ void table() {
   std::fflush(stdout);
 }
 
+// Festival (another synthesiser, with its own duration model: a diphone voice and an HTS one)
+// says each English sentence, at its own tempo and stretched by +-20 %, clean and degraded.
+// Its segment times are the truth for the phones whose symbols the two phone sets share and
+// that shape the lips: p b m (closures) and f v. The k-th of a kind in festival's sequence is
+// compared with the k-th in espeak-ng's; a sentence where their counts differ skips that kind.
+// Skipped without festival (apt-get install festival festvox-kallpc16k festvox-us-slt-hts).
+struct Segment {
+  std::string phone;
+  double start = 0;
+};
+
+bool festival_say(const std::string& text, const std::string& voice, double stretch, const std::string& wav, std::vector<Segment>& out) {
+  const std::string scm = wav + ".scm";
+  std::FILE* f = std::fopen(scm.c_str(), "w");
+  if (!f) return false;
+  std::fprintf(f, "(voice_%s)\n(Parameter.set 'Duration_Stretch %.2f)\n(set! utt (Utterance Text \"%s\"))\n(utt.synth utt)\n"
+               "(utt.save.wave utt \"%s\" 'riff)\n(mapcar (lambda (s) (format t \"%%s %%f\\n\" (item.name s) (item.feat s \"end\"))) "
+               "(utt.relation.items utt 'Segment))\n", voice.c_str(), stretch, text.c_str(), wav.c_str());
+  std::fclose(f);
+  std::FILE* p = popen(("festival -b '" + scm + "' 2>/dev/null").c_str(), "r");
+  if (!p) return false;
+  char name[64];
+  double end = 0, prev = 0;
+  out.clear();
+  while (std::fscanf(p, "%63s %lf", name, &end) == 2) {
+    out.push_back({name, prev});
+    prev = end;
+  }
+  return pclose(p) == 0 && !out.empty();
+}
+
+void festival_table() {
+  if (std::system("festival --version >/dev/null 2>&1") != 0) {
+    std::printf("festival: not installed, its table skipped\n");
+    return;
+  }
+  std::printf("\n%-6s %-44s %7s %9s %9s %14s %11s\n", "lang", "festival recording", "bounds", "median", "p95", "p/b/m <= 40 ms", "median +-");
+  const std::vector<std::string> kinds = {"p", "b", "m", "f", "v"};
+  std::vector<double> all, all_bilabial;
+  const bool quick = std::getenv("FACERIG_LIPSYNC_QUICK") != nullptr;  // one condition per voice
+  for (const char* voice : {"kal_diphone", "cmu_us_slt_arctic_hts"})
+    for (double stretch : {1.0, 1.2, 0.8})
+      for (bool noisy : {false, true}) {
+        if (quick && (stretch != 1.0 || noisy)) continue;
+        std::vector<double> err, bilabial, signed_ms;
+        unsigned seed = 1;
+        for (const auto& text : kEnglish) {
+          std::vector<Segment> truth;
+          const std::string wav = "/tmp/facerig-lipsync-festival.wav";
+          if (!festival_say(text, voice, stretch, wav, truth)) continue;
+          speech::Audio rec = speech::read_audio(wav);
+          if (noisy) rec = degrade(rec, 20, seed++);
+          const speech::AlignedRecording a = speech::align_recording(rec, text, "en-us", "festival");
+          for (const auto& k : kinds) {
+            std::vector<double> t, g;
+            for (const auto& s : truth) if (s.phone == k) t.push_back(s.start);
+            for (const auto& p : a.speech.phonemes) if (p.phoneme == k) g.push_back(p.time);
+            if (t.size() != g.size()) continue;
+            for (std::size_t i = 0; i < t.size(); ++i) {
+              err.push_back(1000 * std::abs(g[i] - t[i]));
+              signed_ms.push_back(1000 * (g[i] - t[i]));
+              if (k == "p" || k == "b" || k == "m") bilabial.push_back(err.back());
+            }
+          }
+        }
+        char name[96];
+        std::snprintf(name, sizeof name, "%s %s%s", voice, stretch == 1.0 ? "as it speaks" : stretch > 1 ? "20 % slower" : "20 % faster",
+                      noisy ? " +reverb +noise 20 dB" : "");
+        std::printf("%-6s %-44s %7zu %6.1f ms %6.1f ms %14s %+8.1f ms\n", "en-us", name, err.size(), percentile(err, 0.5), percentile(err, 0.95),
+                    within(bilabial, 40).c_str(), percentile(signed_ms, 0.5));
+        all.insert(all.end(), err.begin(), err.end());
+        all_bilabial.insert(all_bilabial.end(), bilabial.begin(), bilabial.end());
+      }
+  std::printf("%-6s %-44s %7zu %6.1f ms %6.1f ms %14s\n", "en-us", "ALL", all.size(), percentile(all, 0.5), percentile(all, 0.95),
+              within(all_bilabial, 40).c_str());
+  std::fflush(stdout);
+}
+
 // Speed: one sentence (about 3 s) aligned, as seconds of audio per second.
 void BM_AlignRecording(benchmark::State& state, const std::string& lang, const std::string& text) {
   speech::SynthesisOptions o;
@@ -185,9 +264,14 @@ BENCHMARK_CAPTURE(BM_AlignRecording, english, std::string("en-us"), kEnglish[6])
 BENCHMARK_CAPTURE(BM_AlignRecording, portuguese, std::string("pt-br"), kPortuguese[6])->Unit(benchmark::kMillisecond)->UseRealTime();
 
 int main(int argc, char** argv) {
+  bool festival = false, only = false;
+  for (int i = 1; i < argc; ++i) {
+    festival = festival || std::strcmp(argv[i], "--festival") == 0;
+    only = only || std::strcmp(argv[i], "--table-only") == 0;
+  }
   table();
-  for (int i = 1; i < argc; ++i)
-    if (std::strcmp(argv[i], "--table-only") == 0) return 0;
+  if (festival) festival_table();  // (about 5 minutes: festival starts once per sentence)
+  if (only) return 0;
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

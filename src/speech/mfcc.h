@@ -12,10 +12,12 @@ struct FeatureOptions {
   double hop_s = 0.010;     // one frame per 10 ms
   int filters = 26;         // triangular mel filters, 80 Hz to 7.6 kHz (or Nyquist)
   /// Cepstra c1..cN (c0 replaced by the log energy). Few: the higher cepstra carry the
-  /// speaker's fine spectral detail, not the phoneme. Aligning espeak-ng's default voice to its
-  /// female variant f3 (bench/lipsync_bench), the boundary error's 95th percentile was 99-135 ms
-  /// with 12, 24-41 ms with 8 and 22-34 ms with 6 (median 11-18, 5-7, 4-6 ms).
-  int coefficients = 8;
+  /// speaker's fine spectral detail, not the phoneme (bench/lipsync_bench, boundary errors):
+  /// - espeak-ng's default voice aligned to its female variant f3: 95th percentile 99-135 ms
+  ///   with 12 cepstra, 24-41 ms with 8, 22-34 ms with 6;
+  /// - aligned to festival's voices (another synthesiser): median 52 ms with 8, 37 ms with 4
+  ///   (p95 218 -> 168 ms), and the espeak-ng table improves too (p95 23.5 -> 19.5 ms).
+  int coefficients = 4;
   bool deltas = true;       // append first differences (over +-2 frames)
   bool normalise = true;    // per-utterance mean 0, variance 1 per column
 };

@@ -206,7 +206,7 @@ try {
   await page.locator('#caricature').fill('1.5');
   await page.locator('#speak').click();
   await wait(page, () => window.studio.speaking);
-  await page.locator('#stop').click();
+  await wait(page, () => window.studio.speech && window.studio.speech.done);  // (it may end before a click could stop it)
   await idle(page);
   const lm5 = await studio(page, () => window.studio.landmarks);
   check(lm5.active && lm5.placed === 5 && lm5.next === names[5], `after caricature and speech the session still has its 5 points, next ${lm5.next}`);
