@@ -16,7 +16,8 @@ struct FeatureOptions {
   /// - espeak-ng's default voice aligned to its female variant f3: 95th percentile 99-135 ms
   ///   with 12 cepstra, 24-41 ms with 8, 22-34 ms with 6;
   /// - aligned to festival's voices (another synthesiser): median 52 ms with 8, 37 ms with 4
-  ///   (p95 218 -> 168 ms), and the espeak-ng table improves too (p95 23.5 -> 19.5 ms).
+  ///   (p95 218 -> 168 ms), and the espeak-ng table improves too (p95 23.5 -> 19.5 ms)
+  ///   (both measured before recording.cpp's warp began at the speech onset).
   int coefficients = 4;
   bool deltas = true;       // append first differences (over +-2 frames)
   bool normalise = true;    // per-utterance mean 0, variance 1 per column

@@ -13,13 +13,43 @@ namespace facerig::speech {
 
 namespace {
 
-// Seconds of a sound above its noise floor: frames within 35 dB of its loudest (and above -60 dBFS).
-double speech_seconds(const Audio& a, const FeatureOptions& fo) {
+// The frames of a sound that hold speech: above its noise floor (the 10th percentile of its
+// frame energies) by 6 dB, within 40 dB of its loudest, and above -60 dBFS.
+std::vector<bool> voiced_frames(const Audio& a, const FeatureOptions& fo) {
   const std::vector<float> e = frame_energy_db(a.samples, a.sample_rate, fo);
-  if (e.empty()) return 0;
-  const float top = *std::max_element(e.begin(), e.end());
-  const auto voiced = std::count_if(e.begin(), e.end(), [&](float v) { return v > top - 35 && v > -60; });
-  return double(voiced) * fo.hop_s;
+  std::vector<bool> v(e.size(), false);
+  if (e.empty()) return v;
+  std::vector<float> sorted = e;
+  std::sort(sorted.begin(), sorted.end());
+  const float floor = sorted[sorted.size() / 10], top = sorted.back();
+  const float threshold = std::max({floor + 6.0f, top - 40.0f, -60.0f});
+  for (std::size_t f = 0; f < e.size(); ++f) v[f] = e[f] > threshold;
+  return v;
+}
+
+double speech_seconds(const Audio& a, const FeatureOptions& fo) {
+  const std::vector<bool> v = voiced_frames(a, fo);
+  return double(std::count(v.begin(), v.end(), true)) * fo.hop_s;
+}
+
+// The first and last frame of speech (two voiced frames in a row start it, two end it);
+// the whole sound where there is none.
+std::pair<int, int> speech_span(const Audio& a, const FeatureOptions& fo, int frames) {
+  const std::vector<bool> v = voiced_frames(a, fo);
+  const int n = std::min(frames, int(v.size()));
+  int first = -1, last = -1;
+  for (int f = 0; f + 1 < n; ++f)
+    if (v[std::size_t(f)] && v[std::size_t(f) + 1]) {
+      first = f;
+      break;
+    }
+  for (int f = n - 1; f > 0; --f)
+    if (v[std::size_t(f)] && v[std::size_t(f) - 1]) {
+      last = f;
+      break;
+    }
+  if (first < 0 || last - first < 2) return {0, frames - 1};
+  return {first, last};
 }
 
 std::string seconds(double s) {
@@ -42,24 +72,36 @@ Warp warp_between(const Audio& a, const Audio& b, double* path_cost) {
   const FeatureOptions fo;
   const Eigen::MatrixXf A = mfcc(a.samples, a.sample_rate, fo), B = mfcc(b.samples, b.sample_rate, fo);
   if (A.rows() < 2 || B.rows() < 2) throw Error("speech: a sound shorter than two 10 ms frames cannot be aligned");
-  const DtwPath path = dtw(A, B);
+  // The warp runs from speech onset to speech end in both: the silence before and after is
+  // not warped but shifted. (A leading pause the synthetic voice lacks was otherwise one long
+  // stretch of the warp inside the first stop's closure, itself silent: against festival's
+  // voices, utterance-initial p and m landed 190 ms early.)
+  const auto [a0, a1] = speech_span(a, fo, int(A.rows()));
+  const auto [b0, b1] = speech_span(b, fo, int(B.rows()));
+  const int na = a1 - a0 + 1, nb = b1 - b0 + 1;
+  const DtwPath path = dtw(A.middleRows(a0, na), B.middleRows(b0, nb));
   if (path_cost) *path_cost = path.cost;
-  // Per frame of a, the first and last frame of b the path pairs it with.
-  std::vector<int> first(std::size_t(A.rows()), int(B.rows())), last(std::size_t(A.rows()), -1);
+  // Per frame of a's span, the first and last frame of b's span the path pairs it with.
+  std::vector<int> first(static_cast<std::size_t>(na), nb), last(static_cast<std::size_t>(na), -1);
   for (const auto& [i, j] : path.steps) {
     first[std::size_t(i)] = std::min(first[std::size_t(i)], j);
     last[std::size_t(i)] = std::max(last[std::size_t(i)], j);
   }
   // Frame f spans positions [f, f + 1); the boundary before a's frame i lies midway between the
   // end of b's frames paired with i - 1 and the start of those paired with i (exact when they
-  // abut; the middle of a shared frame otherwise).
+  // abut; the middle of a shared frame otherwise). Outside the spans: shifted by the onset
+  // (before) or the end (after).
   Warp w;
   w.hop_s = fo.hop_s;
   w.offset_s = (fo.window_s - fo.hop_s) / 2;
   w.boundary.resize(std::size_t(A.rows()) + 1);
-  w.boundary.front() = 0;
-  w.boundary.back() = double(B.rows());
-  for (std::size_t i = 1; i < std::size_t(A.rows()); ++i) w.boundary[i] = (double(last[i - 1]) + 1 + double(first[i])) / 2;
+  for (int i = 0; i <= int(A.rows()); ++i) {
+    double p;
+    if (i <= a0) p = double(b0) - double(a0 - i);
+    else if (i > a1) p = double(b1 + 1) + double(i - a1 - 1);
+    else p = double(b0) + (double(last[std::size_t(i - a0 - 1)]) + 1 + double(i - a0 < na ? first[std::size_t(i - a0)] : nb)) / 2;
+    w.boundary[std::size_t(i)] = std::clamp(p, 0.0, double(B.rows()));
+  }
   for (std::size_t i = 1; i < w.boundary.size(); ++i) w.boundary[i] = std::max(w.boundary[i], w.boundary[i - 1]);
   return w;
 }
