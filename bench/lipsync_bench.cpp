@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "core/stats.h"
 #include "speech/audio.h"
 #include "speech/recording.h"
 #include "speech/tts.h"
@@ -130,11 +131,6 @@ void measure(const std::string& text, const std::string& lang, const Condition& 
   }
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, std::size_t(p * double(v.size() - 1) + 0.5))];
-}
 
 std::string within(const std::vector<double>& v, double ms) {
   return std::to_string(std::count_if(v.begin(), v.end(), [&](double e) { return e <= ms; })) + "/" + std::to_string(v.size());

@@ -94,6 +94,23 @@ struct Studio {
     return p;
   }
   static std::string url(const std::string& area, const std::string& name) { return "/api/files/" + area + "/" + name; }
+
+  // The .glb files of an area that the studio can serve, in natural order.
+  std::vector<std::string> glb_names(const std::string& area) const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(root / area))
+      if (e.path().extension() == ".glb" && is_plain_file_name(e.path().filename().string())) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end(), [](const std::string& x, const std::string& y) { return natural_less(x, y); });
+    return names;
+  }
+
+  // A scan's own landmark file, "AREA/STEM.landmarks.json": placed with the landmark tool
+  // (landmarks/), else uploaded with the scan (uploads/); "" when it has none.
+  std::string landmarks_of(const std::string& scan_stem) const {
+    for (const char* area : {"landmarks", "uploads"})
+      if (fs::exists(root / area / (scan_stem + ".landmarks.json"))) return std::string(area) + "/" + scan_stem + ".landmarks.json";
+    return "";
+  }
 };
 
 // Holds the studio's one job slot while a request computes, and says what it is doing.
@@ -352,11 +369,7 @@ int run_studio(const StudioArgs& a) {
   svr.Get("/api/rigs", guarded(st, [&](const httplib::Request&, httplib::Response& r) {
     json list = json::array();
     for (const char* area : {"rigs", "out"}) {
-      std::vector<std::string> names;
-      for (const auto& e : fs::directory_iterator(st.root / area))
-        if (e.path().extension() == ".glb" && is_plain_file_name(e.path().filename().string())) names.push_back(e.path().filename().string());
-      std::sort(names.begin(), names.end(), [](const std::string& x, const std::string& y) { return natural_less(x, y); });
-      for (const auto& n : names)
+      for (const auto& n : st.glb_names(area))
         list.push_back({{"ref", std::string(area) + "/" + n}, {"name", n}, {"url", Studio::url(area, n)}, {"made_here", std::string(area) == "out"}});
     }
     send_json(r, {{"rigs", list}, {"average", st.average.has_value()}, {"languages", {"en-us", "pt-br"}},
@@ -365,17 +378,10 @@ int run_studio(const StudioArgs& a) {
 
   // The scans uploaded so far, and whether each has landmarks (uploaded with it or placed here).
   svr.Get("/api/scans", guarded(st, [&](const httplib::Request&, httplib::Response& r) {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(st.root / "uploads"))
-      if (e.path().extension() == ".glb" && is_plain_file_name(e.path().filename().string())) names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end(), [](const std::string& x, const std::string& y) { return natural_less(x, y); });
     json list = json::array();
-    for (const auto& n : names) {
-      const std::string stem = fs::path(n).stem().string();
-      json lm = nullptr;
-      for (const char* area : {"landmarks", "uploads"})
-        if (lm.is_null() && fs::exists(st.root / area / (stem + ".landmarks.json"))) lm = std::string(area) + "/" + stem + ".landmarks.json";
-      list.push_back({{"ref", "uploads/" + n}, {"name", n}, {"url", Studio::url("uploads", n)}, {"landmarks", lm}});
+    for (const auto& n : st.glb_names("uploads")) {
+      const std::string lm = st.landmarks_of(fs::path(n).stem().string());
+      list.push_back({{"ref", "uploads/" + n}, {"name", n}, {"url", Studio::url("uploads", n)}, {"landmarks", lm.empty() ? json(nullptr) : json(lm)}});
     }
     send_json(r, {{"scans", list}});
   }));
@@ -507,9 +513,8 @@ int run_studio(const StudioArgs& a) {
     t.to = st.resolve(field(j, "scan"));
     if (j.contains("landmarks")) {
       t.landmarks = st.resolve(field(j, "landmarks"));
-    } else {  // the scan's own: uploaded with it, or placed with the landmark tool
-      for (const char* area : {"landmarks", "uploads"})
-        if (const fs::path p = st.root / area / (stem_of(t.to) + ".landmarks.json"); t.landmarks.empty() && fs::exists(p)) t.landmarks = p;
+    } else if (const std::string own = st.landmarks_of(stem_of(t.to)); !own.empty()) {
+      t.landmarks = st.root / own;  // the scan's own: placed with the landmark tool, or uploaded with it
     }
     t.method = j.value("method", "deformation");
     t.quiet = true;

@@ -22,4 +22,13 @@ inline Summary summarize(std::vector<double> values) {
   return s;
 }
 
+/// The q-quantile (q in [0, 1]) of `values`: the value at rank round(q (n - 1)); 0 for an
+/// empty list. (summarize's p95 ranks floor(0.95 n), as facerig's reports always have.)
+inline double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0;
+  const auto k = std::min(values.size() - 1, std::size_t(std::clamp(q, 0.0, 1.0) * double(values.size() - 1) + 0.5));
+  std::nth_element(values.begin(), values.begin() + long(k), values.end());
+  return values[k];
+}
+
 }  // namespace facerig

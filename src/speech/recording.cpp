@@ -14,9 +14,9 @@ namespace facerig::speech {
 namespace {
 
 // The frames of a sound that hold speech: above its noise floor (the 10th percentile of its
-// frame energies) by 6 dB, within 40 dB of its loudest, and above -60 dBFS.
-std::vector<bool> voiced_frames(const Audio& a, const FeatureOptions& fo) {
-  const std::vector<float> e = frame_energy_db(a.samples, a.sample_rate, fo);
+// frame energies, `e` in dB as frame_energy_db gives them) by 6 dB, within 40 dB of its
+// loudest, and above -60 dBFS.
+std::vector<bool> voiced_frames(const std::vector<float>& e) {
   std::vector<bool> v(e.size(), false);
   if (e.empty()) return v;
   std::vector<float> sorted = e;
@@ -27,15 +27,13 @@ std::vector<bool> voiced_frames(const Audio& a, const FeatureOptions& fo) {
   return v;
 }
 
-double speech_seconds(const Audio& a, const FeatureOptions& fo) {
-  const std::vector<bool> v = voiced_frames(a, fo);
-  return double(std::count(v.begin(), v.end(), true)) * fo.hop_s;
+double speech_seconds(const std::vector<bool>& voiced, const FeatureOptions& fo) {
+  return double(std::count(voiced.begin(), voiced.end(), true)) * fo.hop_s;
 }
 
 // The first and last frame of speech (two voiced frames in a row start it, two end it);
 // the whole sound where there is none.
-std::pair<int, int> speech_span(const Audio& a, const FeatureOptions& fo, int frames) {
-  const std::vector<bool> v = voiced_frames(a, fo);
+std::pair<int, int> speech_span(const std::vector<bool>& v, int frames) {
   const int n = std::min(frames, int(v.size()));
   int first = -1, last = -1;
   for (int f = 0; f + 1 < n; ++f)
@@ -68,7 +66,11 @@ double Warp::operator()(double t) const {
   return (b0 + f * (b1 - b0)) * hop_s + offset_s;
 }
 
-Warp warp_between(const Audio& a, const Audio& b, double* path_cost) {
+namespace {
+
+// warp_between with the sounds' voiced frames (voiced_frames) already known.
+Warp warp_voiced(const Audio& a, const Audio& b, const std::vector<bool>& voiced_a, const std::vector<bool>& voiced_b,
+                 double* path_cost) {
   const FeatureOptions fo;
   const Eigen::MatrixXf A = mfcc(a.samples, a.sample_rate, fo), B = mfcc(b.samples, b.sample_rate, fo);
   if (A.rows() < 2 || B.rows() < 2) throw Error("speech: a sound shorter than two 10 ms frames cannot be aligned");
@@ -76,8 +78,8 @@ Warp warp_between(const Audio& a, const Audio& b, double* path_cost) {
   // not warped but shifted. (A leading pause the synthetic voice lacks was otherwise one long
   // stretch of the warp inside the first stop's closure, itself silent: against festival's
   // voices, utterance-initial p and m landed 190 ms early.)
-  const auto [a0, a1] = speech_span(a, fo, int(A.rows()));
-  const auto [b0, b1] = speech_span(b, fo, int(B.rows()));
+  const auto [a0, a1] = speech_span(voiced_a, int(A.rows()));
+  const auto [b0, b1] = speech_span(voiced_b, int(B.rows()));
   const int na = a1 - a0 + 1, nb = b1 - b0 + 1;
   const DtwPath path = dtw(A.middleRows(a0, na), B.middleRows(b0, nb));
   if (path_cost) *path_cost = path.cost;
@@ -106,6 +108,14 @@ Warp warp_between(const Audio& a, const Audio& b, double* path_cost) {
   return w;
 }
 
+}  // namespace
+
+Warp warp_between(const Audio& a, const Audio& b, double* path_cost) {
+  const FeatureOptions fo;
+  return warp_voiced(a, b, voiced_frames(frame_energy_db(a.samples, a.sample_rate, fo)),
+                     voiced_frames(frame_energy_db(b.samples, b.sample_rate, fo)), path_cost);
+}
+
 AlignedRecording align_recording(const Audio& recording, const std::string& text, const std::string& language,
                                  const std::string& source, const RecordingOptions& o, const SynthesisOptions& voice) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -123,14 +133,17 @@ AlignedRecording align_recording(const Audio& recording, const std::string& text
   AlignedRecording out;
   out.synthetic = synthesise(text, language, voice);
   const Audio syn = resample(from_pcm16(out.synthetic.samples, out.synthetic.sample_rate), o.feature_rate);
-  out.speech_seconds = speech_seconds(rec, fo);
-  out.synthetic_seconds = speech_seconds(syn, fo);
+  // Each sound's frame energies once: for the silence check above, the lengths and the warp.
+  const std::vector<bool> voiced_rec = voiced_frames(e);
+  const std::vector<bool> voiced_syn = voiced_frames(frame_energy_db(syn.samples, syn.sample_rate, fo));
+  out.speech_seconds = speech_seconds(voiced_rec, fo);
+  out.synthetic_seconds = speech_seconds(voiced_syn, fo);
   const double ratio = out.synthetic_seconds / std::max(1e-3, out.speech_seconds);
   if (ratio > o.length_ratio || ratio < 1 / o.length_ratio)
     throw Error(source + ": the transcript takes about " + seconds(out.synthetic_seconds) + " to say, the recording holds " +
                 seconds(out.speech_seconds) + " of speech: is it this recording's transcript?");
 
-  const Warp warp = warp_between(syn, rec, &out.path_cost);
+  const Warp warp = warp_voiced(syn, rec, voiced_syn, voiced_rec, &out.path_cost);
   out.speech.sample_rate = recording.sample_rate;
   out.speech.samples = to_pcm16(recording);
   out.speech.language = language;

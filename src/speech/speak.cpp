@@ -42,8 +42,6 @@ int give_visemes(rig::Rig& r, const rig::Rig* visemes) {
 }
 
 Spoken speak(const rig::Rig& r, const std::string& text, const SpeakOptions& o) {
-  for (const auto& [name, w] : o.expression)
-    if (!r.find(name)) throw Error("the rig has no shape \"" + name + "\" for the expression");
   return speak(r, synthesise(text, o.language), text, o);
 }
 

@@ -191,14 +191,7 @@ TEST(FillUnseen, APlaneWithItsMiddleLostComesBackFlat) {
   Eigen::MatrixXd V(n * n, 3);
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) V.row(y * n + x) << x, y, 0;
-  Eigen::MatrixXi F(2 * (n - 1) * (n - 1), 3);
-  int f = 0;
-  for (int y = 0; y + 1 < n; ++y)
-    for (int x = 0; x + 1 < n; ++x) {
-      const int a = y * n + x, b = a + 1, c = a + n, d = c + 1;
-      F.row(f++) << a, b, d;
-      F.row(f++) << a, d, c;
-    }
+  const Eigen::MatrixXi F = test::grid_triangles(n);
   const Eigen::MatrixXd truth = V;
   std::vector<bool> seen(std::size_t(n * n), true);
   for (int y = 2; y <= 4; ++y)

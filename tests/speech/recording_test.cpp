@@ -9,6 +9,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/stats.h"
 #include "core/files.h"
 #include "io/gltf.h"
 #include "rig/rig.h"
@@ -60,10 +61,6 @@ int zero_crossings(const speech::Audio& a) {
   return n;
 }
 
-double percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, std::size_t(p * double(v.size() - 1) + 0.5))];
-}
 
 }  // namespace
 

@@ -47,6 +47,12 @@ struct Server {
   }
 };
 
+// A tetrahedron in millimetres (ASCII PLY), as a scan to upload.
+const std::string kTetrahedronPly =
+    "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
+    "0 0 0\n50 0 0\n0 50 0\n0 0 50\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+
 // The answer's HTTP status, -1 when there was none (the server did not answer).
 int status_of(const httplib::Result& r) { return r ? r->status : -1; }
 
@@ -153,10 +159,7 @@ TEST(Studio, BadRequestsGetClearErrorsAndTheServerStaysUp) {
   EXPECT_NE(error_of(nothing).find("empty.ply"), std::string::npos) << error_of(nothing);
   EXPECT_EQ(error_of(nothing).find(ws.string()), std::string::npos) << error_of(nothing);
   EXPECT_EQ(error_of(nothing).find(".incoming"), std::string::npos) << error_of(nothing);
-  const std::string tetra = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-                            "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
-                            "0 0 0\n50 0 0\n0 50 0\n0 0 50\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
-  httplib::MultipartFormDataItems ok = {{"file", tetra, "tiny.ply", "application/octet-stream"}};
+  httplib::MultipartFormDataItems ok = {{"file", kTetrahedronPly, "tiny.ply", "application/octet-stream"}};
   auto up = c.Post("/api/upload", ok);
   ASSERT_EQ(status_of(up), 200) << error_of(up);
   EXPECT_NE(up->body.find("uploads/tiny.glb"), std::string::npos) << up->body;
@@ -216,10 +219,6 @@ TEST(Studio, TwoHundredConcurrentRequestsLeaveItUpAndLeakNoFile) {
   rig::write_rig(rig, test::sample_rig(1));
   Server s(ws / "workspace", std::string("'").append(rig.string()).append("'"));
   ASSERT_GT(s.port, 0);
-  // A tetrahedron in millimetres, as a scan to upload.
-  const std::string ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-                          "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
-                          "0 0 0\n50 0 0\n0 50 0\n0 0 50\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
   constexpr int kThreads = 40, kEach = 5;
   std::atomic<int> uploads{0}, speeches{0}, unanswered{0}, wrong{0}, retried{0};
   std::vector<std::thread> threads;
@@ -231,7 +230,7 @@ TEST(Studio, TwoHundredConcurrentRequestsLeaveItUpAndLeakNoFile) {
         const int kind = (t * kEach + k) % 10;
         const int want = kind < 7 ? 200 : kind == 7 ? 400 : 422;
         const auto send = [&]() -> httplib::Result {
-          if (kind < 4) return c.Post("/api/upload", httplib::MultipartFormDataItems{{"file", ply, "scan.ply", "application/octet-stream"}});
+          if (kind < 4) return c.Post("/api/upload", httplib::MultipartFormDataItems{{"file", kTetrahedronPly, "scan.ply", "application/octet-stream"}});
           if (kind == 4) return c.Post("/api/speak", R"({"rig": "rigs/studio-load-rig.glb", "text": "hi there"})", "application/json");
           if (kind == 5) return c.Get("/api/rigs");
           if (kind == 6) return c.Get("/api/files/rigs/studio-load-rig.glb");
