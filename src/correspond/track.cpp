@@ -254,6 +254,12 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
     for (int k = 0; k < landmarks::kContourCount; ++k)
       mu[k] = o.landmark_weight * std::clamp(border_d[k] / (o.edge_clearance * h), 0.0, 1.0);
   rep.landmark_weight.assign(mu.data(), mu.data() + mu.size());
+  // How much each landmark's weight decays down the schedule: not at all on open skin.
+  Eigen::VectorXd decay = Eigen::VectorXd::Constant(landmarks::kCount, o.landmark_decay);
+  if (o.keep_open_skin_landmarks)
+    for (int k = 0; k < landmarks::kCount; ++k)
+      if (landmarks::on_open_skin(k)) decay[k] = 0;
+  rep.landmarks_kept = int((decay.array() == 0.0).count());
 
   // Phase 3, the head's motion: the neutral's landmark vertices onto the expression's landmarks
   // (robustly: the expression moved some of them), a start for the closest points.
@@ -288,7 +294,7 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   // The pattern is that of every vertex matched (unmatched ones add zeros): analysed once.
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   Eigen::SparseMatrix<double> H = pre.H;
-  auto assemble = [&](double lambda, double mu_scale, Eigen::VectorXd& g) {
+  auto assemble = [&](double lambda, Eigen::VectorXd& g) {
     double* value = H.valuePtr();
     std::fill(value, value + H.nonZeros(), 0.0);
     g = Eigen::VectorXd::Zero(3 * nodes);
@@ -307,8 +313,9 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
         Wi += Wd, bi += Wd * (c - x0);
       }
       if (i < landmarks::kCount) {
-        Wi += mu_scale * mu[i] * Eigen::Matrix3d::Identity();
-        bi += mu_scale * mu[i] * (L_lm.row(i).transpose() - x0);
+        const double mu_i = std::pow(lambda / o.stiffness.front(), decay[i]) * mu[i];
+        Wi += mu_i * Eigen::Matrix3d::Identity();
+        bi += mu_i * (L_lm.row(i).transpose() - x0);
       }
       if (Wi.isZero(0)) continue;
       const int* slot = pre.pair_at.data() + pre.pair_start[std::size_t(i)];
@@ -326,14 +333,13 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   bool analysed = false;
   Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nodes, 3);
   for (double lambda : o.stiffness) {
-    const double mu_scale = std::pow(lambda / o.stiffness.front(), o.landmark_decay);
     for (int it = 0; it < o.iterations_per_stiffness; ++it) {
       auto tp = Clock::now();
       find_matches();
       match_ms += ms_since(tp);
       tp = Clock::now();
       Eigen::VectorXd g;
-      assemble(lambda, mu_scale, g);
+      assemble(lambda, g);
       if (!analysed) solver.analyzePattern(H), analysed = true;
       solver.factorize(H);
       if (solver.info() != Eigen::Success)

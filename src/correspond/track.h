@@ -44,7 +44,14 @@ struct TrackOptions {
   std::vector<double> stiffness = {1000, 300, 100, 30};
   int iterations_per_stiffness = 2;  // closest points found anew each time (Gauss-Newton)
   double landmark_weight = 200;      // mu of a landmark well inside the scan, at the first stiffness
-  double landmark_decay = 1;         // mu follows (lambda / first lambda)^decay down the schedule
+  double landmark_decay = 1;         // mu follows (lambda / first lambda)^decay down the schedule...
+  // ... except, with this on, for the landmarks on open skin (landmarks::on_open_skin: brows,
+  // forehead, temples, nose bridge, cheeks, mentolabial), which keep their full weight to the
+  // end. An edge point (lips, eyelids, contour) is often the last point seen (sim-dev snaps 1-4 mm
+  // there, 5-35 mm on the contour); an open-skin click is the skin's point to within the
+  // annotator's noise, and the prior alone lets the skin slide 2-3 mm off it (ict-s002 surprise:
+  // brow_mid_l 0.5 mm from the truth, tracked 2.8 mm from it). Measured in docs/correspondence.md.
+  bool keep_open_skin_landmarks = true;
   int node_steps_back = 2;           // the nodes: this many subdivision steps coarser than the result
   bool cotangent = true;             // the nodes' Laplacian: cotangent weights (else uniform)
   double point_weight = 0.01;        // a little point-to-point beside point-to-plane, for conditioning
@@ -82,7 +89,8 @@ struct TrackReport {
   int snapped = 0;                  // put on the scan along their normal
   int unseen = 0;                   // left on the smooth continuation (holes, shadows, beyond the edge)
   int flipped = 0;                  // triangles turned over against the neutral's
-  std::vector<double> landmark_weight;  // mu of each of the 48 landmarks used
+  std::vector<double> landmark_weight;  // mu of each of the 48 landmarks used (at the first stiffness)
+  int landmarks_kept = 0;               // of them, how many keep full weight to the end (interior_clearance)
   align::RigidTransform motion;     // neutral -> scan, from the landmarks (the starting pose)
   double data_rms = 0;              // point-to-plane RMS over the matches of the last iteration
   double match_ms = 0, solve_ms = 0;  // time in closest points, in assembling and solving

@@ -27,6 +27,18 @@ const std::array<std::string_view, kCount>& names() {
   return n;
 }
 
+bool on_open_skin(int k) {
+  static const std::array<bool, kCount> open = [] {
+    std::array<bool, kCount> a{};
+    for (const char* n : {"temple_l", "forehead_l", "forehead_c", "forehead_r", "temple_r", "brow_outer_r",
+                          "brow_mid_r", "brow_inner_r", "brow_inner_l", "brow_mid_l", "brow_outer_l", "nose_bridge",
+                          "cheek_r", "cheek_l", "mentolabial"})
+      a[std::size_t(index_of(n))] = true;
+    return a;
+  }();
+  return k >= 0 && k < kCount && open[std::size_t(k)];
+}
+
 int index_of(std::string_view name) {
   const auto& n = names();
   for (int i = 0; i < kCount; ++i)

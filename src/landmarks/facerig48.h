@@ -24,6 +24,13 @@ const std::array<std::string_view, kCount>& names();
 /// Index of a name in the convention, -1 when unknown.
 int index_of(std::string_view name);
 
+/// Whether landmark k is a point of the open skin (forehead, temples, brows, nose bridge,
+/// cheeks, mentolabial fold) rather than of an edge the face shows or hides: the silhouette
+/// (contour, chin), the lips, the eyelids and eye corners, the nostrils and the nose tip's
+/// outline. An annotator clicks a surface point on the same skin in every capture; an edge
+/// point is where the skin turns out of view, often the last point the scanner saw.
+bool on_open_skin(int k);
+
 /// The 48 points in convention order, in the mesh's coordinates and units.
 struct Landmarks {
   Eigen::Matrix<double, kCount, 3> P = Eigen::Matrix<double, kCount, 3>::Zero();

@@ -39,6 +39,19 @@ TEST(Landmarks, NamesAreThe48OfTheConvention) {
   EXPECT_EQ(landmarks::index_of("nose"), -1);
 }
 
+TEST(Landmarks, OpenSkinPointsAreTheSurfaceOnesNotTheEdges) {
+  int open = 0;
+  for (int k = 0; k < landmarks::kCount; ++k) open += landmarks::on_open_skin(k);
+  EXPECT_EQ(open, 15);  // temples, forehead, brows, nose bridge, cheeks, mentolabial
+  for (const char* n : {"brow_mid_l", "forehead_c", "nose_bridge", "cheek_r", "mentolabial", "temple_l"})
+    EXPECT_TRUE(landmarks::on_open_skin(landmarks::index_of(n))) << n;
+  for (const char* n : {"chin", "contour_r2", "lip_upper_inner_c", "mouth_corner_l", "eye_upper_r", "nose_tip",
+                        "nostril_l"})
+    EXPECT_FALSE(landmarks::on_open_skin(landmarks::index_of(n))) << n;
+  EXPECT_FALSE(landmarks::on_open_skin(-1));
+  EXPECT_FALSE(landmarks::on_open_skin(landmarks::kCount));
+}
+
 TEST(Landmarks, FileRoundTripIsExact) {
   const Landmarks l = numbered_landmarks();
   const fs::path p = test::scratch("lm_round_trip") / "a.landmarks.json";
