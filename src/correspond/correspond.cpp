@@ -1,5 +1,7 @@
 #include "correspond/correspond.h"
 
+#include "correspond/lip_seam.h"
+
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
@@ -251,13 +253,15 @@ CorrespondResult correspond(const Mesh& scan, const landmarks::Landmarks& lm,
 }
 
 CorrespondResult correspond(const Mesh& scan, const geometry::MeshQuery& query,
-                            const landmarks::Landmarks& lm, const CorrespondOptions& options,
+                            const landmarks::Landmarks& given, const CorrespondOptions& options,
                             const std::string& source) {
   const auto t_start = Clock::now();
   check_steps(options.steps);
-  landmarks::check_on_surface(lm, query, source);
+  landmarks::check_on_surface(given, query, source);
   const face_template::Template& tpl = face_template::facerig48_template();
   CorrespondResult r;
+  landmarks::Landmarks lm = given;
+  if (options.lip_seam) r.lips_into_seam = put_lips_in_seam(lm, query).moved;
   check_folds(tpl, lm, source, r.warnings);
   const Eigen::MatrixXd scan_fn = scan_face_normals(scan, query, lm);
   const double h = landmarks::face_size(lm);

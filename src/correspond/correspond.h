@@ -27,6 +27,9 @@ struct CorrespondOptions {
   // corresponded neutral onto each of them (track.h: the skin followed between the landmarks,
   // holes bridged smoothly), "project" corresponds every scan on its own as above (the paper).
   std::string method = "track";
+  // Closed lips: the inner-lip landmarks first moved into the crease between the lips
+  // (lip_seam.h), so the mouth opening starts where the skin parts. Off = landmarks as given.
+  bool lip_seam = true;
 };
 
 struct StepReport {
@@ -46,6 +49,7 @@ using Residual = Summary;
 
 struct CorrespondResult {
   Mesh mesh;                      // V #V by 3 on the scan, F template topology, TC per vertex
+  std::vector<int> lips_into_seam;  // inner-lip landmark ids moved into the crease (lip_seam)
   std::vector<StepReport> steps;  // one per subdivision step
   Residual residual;
   double landmark_residual_max = 0;  // distance of vertices 0..47 from the given landmarks

@@ -57,19 +57,24 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
     const std::lock_guard lock(report);
     if (progress) progress(++done, total);
   };
+  CorrespondOptions projection = options;
+  if (trust_landmarks) projection.lip_seam = false;
   // The neutral first: expressions start from it (track) or predict their edge landmarks from it.
   landmarks::Landmarks neutral_landmarks;
   std::size_t first = 0;
   const bool has_neutral = !s.captures.empty() && s.captures.front().name == "neutral";
   io::Capture neutral_capture;
   if (has_neutral) {
-    out[0] = correspond_capture(s, s.captures[0], options, nullptr, all_textures, &neutral_landmarks, &neutral_capture);
+    out[0] = correspond_capture(s, s.captures[0], projection, nullptr, all_textures, &neutral_landmarks, &neutral_capture);
     finished();
     first = 1;
   }
   const bool tracking = options.method == "track" && has_neutral;
   TrackOptions track_options;
-  if (trust_landmarks) track_options.edge_clearance = 0;  // every landmark at full weight, as given
+  if (trust_landmarks) {  // every landmark at full weight and where it was given
+    track_options.edge_clearance = 0;
+    track_options.lip_seam = false;
+  }
   if (tracking) {
     // The neutral over holes and shadows: what its scan does not see continued smoothly from
     // what it does (no fin where the projection collapsed onto the scan's edge), before every
@@ -101,7 +106,7 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
           out[i] = track_capture(s, s.captures[i], pre, track_options, all_textures);
         } else {
           const bool repair = !trust_landmarks && s.captures[i].name != "neutral" && first == 1;
-          out[i] = correspond_capture(s, s.captures[i], options, repair ? &neutral_landmarks : nullptr, all_textures,
+          out[i] = correspond_capture(s, s.captures[i], projection, repair ? &neutral_landmarks : nullptr, all_textures,
                                       nullptr);
         }
         finished();

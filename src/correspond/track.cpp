@@ -1,5 +1,7 @@
 #include "correspond/track.h"
 
+#include "correspond/lip_seam.h"
+
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
@@ -228,16 +230,20 @@ Eigen::VectorXd landmark_border_distance(const landmarks::Landmarks& lm, const M
 }
 
 CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const geometry::MeshQuery& query,
-                       const landmarks::Landmarks& lm, const TrackOptions& o, const std::string& source,
+                       const landmarks::Landmarks& given, const TrackOptions& o, const std::string& source,
                        TrackReport* report_out) {
   const auto t_start = Clock::now();
   const Eigen::Index n = pre.P0.rows();
   if (n < landmarks::kCount || pre.F.rows() == 0)
     throw Error(source + ": tracking needs a corresponded neutral (at least 48 vertices and a triangle)");
-  landmarks::check_on_surface(lm, query, source);
-  const double h = landmarks::face_size(lm);
+  landmarks::check_on_surface(given, query, source);
+  const double h = landmarks::face_size(given);
   TrackReport rep;
   CorrespondResult r;
+  // Phase 0, closed lips parted where the skin parts, as in the neutral's correspondence: the
+  // same skin at the mouth opening in every capture.
+  landmarks::Landmarks lm = given;
+  if (o.lip_seam) r.lips_into_seam = put_lips_in_seam(lm, query).moved;
 
   // Phase 1, what the scan can say: its normals and its border (holes, the edge of the view),
   // where a closest point is not the skin's point but only the last one seen.

@@ -52,6 +52,7 @@ struct TrackOptions {
   // annotator's noise, and the prior alone lets the skin slide 2-3 mm off it (ict-s002 surprise:
   // brow_mid_l 0.5 mm from the truth, tracked 2.8 mm from it). Measured in docs/correspondence.md.
   bool keep_open_skin_landmarks = true;
+  bool lip_seam = true;              // closed lips: inner-lip points into the crease first (lip_seam.h)
   int node_steps_back = 2;           // the nodes: this many subdivision steps coarser than the result
   bool cotangent = true;             // the nodes' Laplacian: cotangent weights (else uniform)
   double point_weight = 0.01;        // a little point-to-point beside point-to-plane, for conditioning
