@@ -40,8 +40,10 @@ namespace facerig::correspond {
 
 struct TrackOptions {
   // lambda of the prior, from stiff to supple, against a data weight of 1 per fine vertex. The
-  // first finds the large motion, the last lets the skin fit closely.
-  std::vector<double> stiffness = {1000, 300, 100, 30};
+  // first finds the large motion, the last lets the skin fit closely. (The fifth, 10, lowered
+  // sim-dev's drift from 0.965 to 0.955 mm once the open-skin landmarks held to the end; a
+  // sixth, 3, gave 0.953.)
+  std::vector<double> stiffness = {1000, 300, 100, 30, 10};
   int iterations_per_stiffness = 2;  // closest points found anew each time (Gauss-Newton)
   double landmark_weight = 200;      // mu of a landmark well inside the scan, at the first stiffness
   double landmark_decay = 1;         // mu follows (lambda / first lambda)^decay down the schedule...
