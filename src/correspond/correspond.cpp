@@ -1,7 +1,5 @@
 #include "correspond/correspond.h"
 
-#include "correspond/lip_seam.h"
-
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
@@ -11,6 +9,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "correspond/lip_seam.h"
 #include "geometry/mesh_query.h"
 #include "geometry/normals.h"
 #include "geometry/topology.h"

@@ -1,7 +1,5 @@
 #include "correspond/track.h"
 
-#include "correspond/lip_seam.h"
-
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
@@ -14,6 +12,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "correspond/lip_seam.h"
 #include "geometry/laplacian.h"
 #include "geometry/mesh_query.h"
 #include "geometry/normals.h"
