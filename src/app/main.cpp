@@ -112,7 +112,9 @@ int main(int argc, char** argv) {
   AnimateArgs anim;
   auto* an = app.add_subcommand("animate", "A glTF animation of a rig's shape weights from keys");
   an->add_option("rig", anim.rig, "Rig (.glb)")->required();
-  an->add_option("--keys", anim.keys, "\"0:neutral; 1:joy=1; 2:joy=1,surprise=0.3; 3:neutral\" (TIME in seconds)")->required();
+  auto* an_keys = an->add_option("--keys", anim.keys, "\"0:neutral; 1:joy=1; 2:joy=1,surprise=0.3; 3:neutral\" (TIME in seconds)");
+  an->add_option("--arkit-csv", anim.arkit_csv, "A Live Link Face take (CSV: Timecode,BlendShapeCount,EyeBlinkLeft,...; docs/arkit.md) driving a rig with ARKit's names (facerig arkit)")->excludes(an_keys);
+  an->add_option("--timecode-fps", anim.timecode_fps, "--arkit-csv: frames per second of the take's timecode (HH:MM:SS:FF)")->capture_default_str()->check(CLI::PositiveNumber);
   an->add_option("--fps", anim.fps, "Frames per second of the sampled weights")->capture_default_str();
   an->add_option("--curve", anim.curve, "linear (as in the paper) or smooth (eased)")->capture_default_str();
   an->add_option("-o,--output", anim.out, "Animated GLB to write")->required();
@@ -139,6 +141,20 @@ int main(int argc, char** argv) {
   ca->add_flag("--quiet", car.quiet, "No progress output");
 
   TransferArgs tra;
+  ArkitArgs ark;
+  auto* ak = app.add_subcommand("arkit", "ARKit's 52 blendshapes (eyeBlinkLeft ... tongueOut, Apple's order) on any face, transferred from a source that has them (ICT-FaceKit's)");
+  ak->add_option("face", ark.face, "A raw scan (with --landmarks or --detect-landmarks), a face in template topology (correspond, reconstruct), or a rig (it keeps its own shapes)")->required();
+  ak->add_option("--source", ark.source, "Face in template topology with ARKit's shapes: `facerig model import --ict DIR --expressions DIR/expressions -o ict.glb` (default: --model)");
+  auto* ak_lm = ak->add_option("--landmarks", ark.landmarks, "facerig-48 landmarks of a raw scan");
+  ak->add_flag("--detect-landmarks", ark.detect_landmarks, "The face is a raw scan without landmarks: find them (needs --model); a detection the fit doubts stops here (exit 3) unless --accept-unsure")->excludes(ak_lm);
+  ak->add_flag("--accept-unsure", ark.accept_unsure, "--detect-landmarks: go on with points whose verdict is \"not sure\"");
+  ak->add_option("--model", ark.model, "--detect-landmarks: the face model to fit; also the --source when it has ARKit's shapes");
+  ak->add_option("--method", ark.method, "Transfer method: deformation, bbox, copy (facerig transfer)")->capture_default_str();
+  ak->add_option("--units", ark.units, "Units of the face's mesh (mm cm dm m) when its file does not say; default: mm");
+  ak->add_option("-o,--output", ark.out, "Rig to write (.glb): the 52 shapes in ARKit's order, then the face's own others, eyes_closed")->required();
+  ak->add_option("--report", ark.report, "Write a JSON report (each ARKit shape's source, what is missing, the transfer, times)");
+  ak->add_flag("--quiet", ark.quiet, "No progress output");
+
   auto* tr = app.add_subcommand("transfer", "Give another face a base rig's shapes from its neutral alone: deformation transfer or the paper's bounding-box scaling");
   tr->add_option("base", tra.base, "Base rig (.glb)")->required();
   tr->add_option("--to", tra.to, "The target: a neutral scan (with --landmarks), a mesh in template topology, or a rig (it keeps its shapes)")->required();
@@ -264,6 +280,7 @@ int main(int argc, char** argv) {
     if (*re) return run_render(rend);
     if (*av) return run_average(avg);
     if (*tr) return run_transfer(tra);
+    if (*ak) return run_arkit(ark);
     if (*sp) return run_speak(spk);
     if (*mb) return run_model_build(mdl);
     if (*mi) return run_model_import(imp);

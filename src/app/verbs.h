@@ -86,6 +86,8 @@ int run_pose(const PoseArgs& args);
 struct AnimateArgs {
   std::filesystem::path rig, out;
   std::string keys;
+  std::filesystem::path arkit_csv;  // a Live Link Face take instead of keys
+  double timecode_fps = 60;         // the take's timecode frames per second
   double fps = 30;
   std::string curve = "linear";
   bool quiet = false;
@@ -122,6 +124,15 @@ struct TransferArgs {
   bool quiet = false;
 };
 int run_transfer(const TransferArgs& args);
+
+struct ArkitArgs {
+  std::filesystem::path face, out, report, landmarks, source, model;
+  bool detect_landmarks = false, accept_unsure = false;
+  std::string method = "deformation";
+  std::string units;
+  bool quiet = false;
+};
+int run_arkit(const ArkitArgs& args);
 
 struct SpeakArgs {
   std::filesystem::path rig, out, visemes, text_file;
