@@ -197,3 +197,24 @@ TEST(ArkitCli, IctFaceKitsShapesOnANewFaceMoveTheRegionsTheirNamesSay) {
   EXPECT_EQ(rep["arkit"]["missing"], nlohmann::json::array({"tongueOut"}));
   EXPECT_EQ(check_regions(out, {"tongueOut"}), 51);
 }
+
+TEST(ArkitCli, BlenderImportsTheFiftyTwoShapeKeysByName) {
+  if (std::system("blender --version >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "skipped: blender not installed (tools/setup.sh installs it)";
+  const fs::path dir = test::scratch("arkit_blender");
+  rig::write_rig(dir / "source.glb", synthetic_source());
+  const fs::path subject = test::sample_subject();
+  auto r = test::run_cli("arkit " + q(subject / "neutral.ply") + " --landmarks " + q(subject / "neutral.landmarks.json") +
+                         " --source " + q(dir / "source.glb") + " -o " + q(dir / "arkit.glb"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run_cli_command("blender -b --factory-startup --python " +
+                            q(fs::path(FACERIG_SOURCE_DIR) / "tools/blender/inspect_gltf.py") + " -- " + q(dir / "arkit.glb") +
+                            " " + q(dir / "keys.json"));
+  ASSERT_TRUE(fs::exists(dir / "keys.json")) << r.output.substr(r.output.size() > 3000 ? r.output.size() - 3000 : 0);
+  const auto j = nlohmann::json::parse(read_file(dir / "keys.json"));
+  ASSERT_EQ(j.size(), 1u);
+  const auto& keys = j.begin().value()["shape_keys"];
+  for (const std::string_view n : rig::arkit_names()) EXPECT_TRUE(keys.contains(std::string(n))) << n;
+  EXPECT_TRUE(keys.contains("eyes_closed"));
+  EXPECT_EQ(keys.size(), 54u);  // Basis, the 52, eyes_closed
+}
