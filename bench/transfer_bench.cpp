@@ -1,6 +1,8 @@
 // Transfer of a rig's shapes (the sample: 6 expressions) onto a new 60k-vertex neutral scan,
 // per method: correspondence of the scan plus the transfer itself, and the transfer alone; and
-// the low-pass filter of the base's shapes (set up, and the 6 shapes filtered).
+// the low-pass filter of the base's shapes (set up, and the 6 shapes filtered); and what
+// `facerig arkit` computes: the scan corresponded and 52 shapes (the sample's six, cycled under
+// ARKit's names) transferred onto it.
 // Run: build/bench/transfer_bench
 #include <benchmark/benchmark.h>
 
@@ -9,6 +11,7 @@
 #include "correspond/correspond.h"
 #include "geometry/smooth_field.h"
 #include "io/subject.h"
+#include "rig/arkit.h"
 #include "rig/build.h"
 #include "sample/sample_face.h"
 #include "transfer/transfer.h"
@@ -59,6 +62,20 @@ void BM_TransferOnly(benchmark::State& state) {
   state.SetLabel(method == transfer::Method::bbox ? "bbox" : "deformation");
 }
 
+void BM_ArkitScan(benchmark::State& state) {
+  const Data& d = data();
+  rig::Rig source;
+  source.neutral = d.base.neutral;
+  for (int k = 0; k < rig::kArkitCount; ++k)
+    source.shapes.push_back({std::string(rig::arkit_names()[std::size_t(k)]), d.base.shapes[std::size_t(k) % d.base.shapes.size()].D});
+  for (auto _ : state) {
+    const auto c = correspond::correspond(d.target.mesh, d.target.landmarks, {}, "bench");
+    benchmark::DoNotOptimize(transfer::transfer_shapes(source, c.mesh, transfer::Method::deformation).shapes.data());
+  }
+  state.counters["scan_vertices"] = double(d.target.mesh.V.rows());
+  state.counters["shapes"] = double(source.shapes.size());
+}
+
 void BM_SmoothSetup(benchmark::State& state) {
   const Data& d = data();
   for (auto _ : state) {
@@ -83,4 +100,5 @@ BENCHMARK(BM_SmoothSetup)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SmoothShapes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TransferScan)->Arg(int(transfer::Method::bbox))->Arg(int(transfer::Method::deformation))->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TransferOnly)->Arg(int(transfer::Method::bbox))->Arg(int(transfer::Method::deformation))->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ArkitScan)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
