@@ -25,6 +25,10 @@ nlohmann::ordered_json correspond_report(const correspond::CorrespondResult& r) 
   j["steps"] = steps;
   j["residual_to_scan"] = {{"mean", r.residual.mean}, {"p95", r.residual.p95}, {"max", r.residual.max}};
   j["landmark_residual_max"] = r.landmark_residual_max;
+  // Closed lips: the inner-lip points moved into the crease between the lips (lip_seam.h).
+  nlohmann::ordered_json seam = nlohmann::ordered_json::array();
+  for (int k : r.lips_into_seam) seam.push_back(std::string(landmarks::names()[std::size_t(k)]));
+  j["lips_into_seam"] = seam;
   j["time_ms"] = {{"bvh", r.bvh_ms}, {"residual", r.residual_ms}, {"correspond_total", r.total_ms}};
   j["warnings"] = r.warnings;
   return j;
@@ -58,10 +62,6 @@ SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, co
     // Vertices the scan does not see (holes, shadows, beyond its edge): on the smooth continuation
     // of the rest (track; the neutral's filled by a thin plate) or on the subdivided surface (project).
     j["unseen"] = method == "track" ? c.track.unseen : c.result.steps.back().missed;
-    // Closed lips: the inner-lip points moved into the crease between the lips (lip_seam.h).
-    nlohmann::ordered_json seam = nlohmann::ordered_json::array();
-    for (int k : c.result.lips_into_seam) seam.push_back(std::string(landmarks::names()[k]));
-    j["lips_into_seam"] = seam;
     if (c.tracked) {
       j["tracked_from_neutral"] = {{"matched", c.track.matched}, {"snapped", c.track.snapped},
                                    {"unseen", c.track.unseen}, {"flipped", c.track.flipped},
