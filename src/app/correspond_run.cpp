@@ -68,8 +68,7 @@ SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, co
                                    {"data_rms", c.track.data_rms},
                                    {"ms", {{"match", c.track.match_ms}, {"solve", c.track.solve_ms}}},
                                    {"head_rotation_deg", c.track.motion.rotation_degrees()},
-                                   {"landmark_weight", c.track.landmark_weight},
-                                   {"landmarks_kept", c.track.landmarks_kept}};
+                                   {"landmark_weight", c.track.landmark_weight}};
     } else {
       j["landmarks_repaired_from_neutral"] = repaired;
     }

@@ -71,10 +71,8 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
   }
   const bool tracking = options.method == "track" && has_neutral;
   TrackOptions track_options;
-  if (trust_landmarks) {  // every landmark at full weight and where it was given
-    track_options.edge_clearance = 0;
-    track_options.lip_seam = false;
-  }
+  if (trust_landmarks) track_options.edge_clearance = 0;  // every landmark at full weight, as given
+  track_options.lip_seam = projection.lip_seam;            // the same lips in every capture
   if (tracking) {
     // The neutral over holes and shadows: what its scan does not see continued smoothly from
     // what it does (no fin where the projection collapsed onto the scan's edge), before every

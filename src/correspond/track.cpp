@@ -264,7 +264,6 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   if (o.keep_open_skin_landmarks)
     for (int k = 0; k < landmarks::kCount; ++k)
       if (landmarks::on_open_skin(k)) decay[k] = 0;
-  rep.landmarks_kept = int((decay.array() == 0.0).count());
 
   // Phase 3, the head's motion: the neutral's landmark vertices onto the expression's landmarks
   // (robustly: the expression moved some of them), a start for the closest points.

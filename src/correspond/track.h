@@ -93,7 +93,6 @@ struct TrackReport {
   int unseen = 0;                   // left on the smooth continuation (holes, shadows, beyond the edge)
   int flipped = 0;                  // triangles turned over against the neutral's
   std::vector<double> landmark_weight;  // mu of each of the 48 landmarks used (at the first stiffness)
-  int landmarks_kept = 0;               // of them, how many keep full weight to the end (interior_clearance)
   align::RigidTransform motion;     // neutral -> scan, from the landmarks (the starting pose)
   double data_rms = 0;              // point-to-plane RMS over the matches of the last iteration
   double match_ms = 0, solve_ms = 0;  // time in closest points, in assembling and solving

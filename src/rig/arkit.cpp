@@ -23,26 +23,24 @@ const MorphTarget* named(const std::vector<MorphTarget>& source, std::string_vie
   return nullptr;
 }
 
-// The fields of one CSV line, empty ones kept (positions matter).
-std::vector<std::string_view> fields(std::string_view line) {
+// The items of `text` between `separator`s, empty ones kept (a CSV's positions matter); each
+// trimmed when `trimmed`.
+std::vector<std::string_view> split_all(std::string_view text, char separator, bool trimmed) {
   std::vector<std::string_view> out;
   for (std::size_t at = 0;;) {
-    const std::size_t end = line.find(',', at);
-    out.push_back(trim(line.substr(at, end == std::string_view::npos ? std::string_view::npos : end - at)));
+    const std::size_t end = text.find(separator, at);
+    const std::string_view item = text.substr(at, end == std::string_view::npos ? std::string_view::npos : end - at);
+    out.push_back(trimmed ? trim(item) : item);
     if (end == std::string_view::npos) return out;
     at = end + 1;
   }
 }
 
+std::vector<std::string_view> fields(std::string_view line) { return split_all(line, ',', true); }
+
 // HH:MM:SS:FF or HH:MM:SS:FF.fff, in seconds.
 bool parse_timecode(std::string_view text, double fps, double& seconds) {
-  std::vector<std::string_view> parts;
-  for (std::size_t at = 0;;) {
-    const std::size_t end = text.find(':', at);
-    parts.push_back(text.substr(at, end == std::string_view::npos ? std::string_view::npos : end - at));
-    if (end == std::string_view::npos) break;
-    at = end + 1;
-  }
+  const std::vector<std::string_view> parts = split_all(text, ':', false);
   if (parts.size() != 4) return false;
   double v[4];
   for (int k = 0; k < 4; ++k)
@@ -111,13 +109,9 @@ ArkitShapes arkit_shapes(const std::vector<MorphTarget>& source, Eigen::Index ve
 std::vector<Key> parse_arkit_csv(std::string_view text, const std::string& source, double timecode_fps) {
   if (!(timecode_fps > 0)) throw Error(source + ": the timecode's frame rate must be positive");
   std::vector<std::string_view> lines;
-  for (std::size_t at = 0; at < text.size();) {
-    std::size_t end = text.find('\n', at);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(at, end - at);
+  for (std::string_view line : split_all(text, '\n', false)) {
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (!trim(line).empty()) lines.push_back(line);
-    at = end + 1;
   }
   if (lines.empty()) throw Error(source + ": empty; a Live Link Face take starts with Timecode,BlendShapeCount,EyeBlinkLeft,...");
   std::string_view header_line = lines.front();
