@@ -37,12 +37,15 @@ done
 /usr/bin/python3 - "$OUT" "${subjects[@]}" <<'PY'
 import json, sys
 out, subs = sys.argv[1], sys.argv[2:]
-m, p = [], []
+m, p, scans = [], [], []
 for s in subs:
     r = json.load(open(f"{out}/{s}.eval.json"))
     for name, e in r["expressions"].items():
         if name == "neutral" or "drift" not in e: continue
-        m.append(e["drift"]["mean"]); p.append(e["drift"]["p95"])
+        m.append(e["drift"]["mean"]); p.append(e["drift"]["p95"]); scans.append(f"{s} {name}")
 if m:
-    print(f"average over {len(m)} expression scans: drift mean {sum(m)/len(m):.2f} mm, p95 {sum(p)/len(p):.2f} mm")
+    print(f"average over {len(m)} expression scans: drift mean {sum(m)/len(m):.3f} mm, p95 {sum(p)/len(p):.3f} mm")
+    wm, wp = max(range(len(m)), key=m.__getitem__), max(range(len(p)), key=p.__getitem__)
+    print(f"worst mean {m[wm]:.2f} mm ({scans[wm]}), worst p95 {p[wp]:.2f} mm ({scans[wp]}); "
+          f"{sum(1 for a, b in zip(m, p) if a <= 1.0 and b <= 3.0)} of {len(m)} within 1.0 / 3.0 mm (issue 18's goal)")
 PY
