@@ -72,6 +72,7 @@ struct ScanView {
   Eigen::MatrixXd sample_normal;     // their unit normals (area-weighted)
   Eigen::MatrixXd used_normal;       // unit vertex normals of `used` (rows of `nearest`)
   std::vector<int> sample_piece;     // their connected piece of the scan
+  std::vector<int> piece;            // per vertex: its connected piece
   double roughness = 0;              // the scan's own: see scan_roughness
   const Eigen::MatrixXd& V() const { return surface.V(); }
 
@@ -98,7 +99,7 @@ struct ScanView {
     sample_normal.resize(Eigen::Index(sample.size()), 3);
     for (std::size_t i = 0; i < sample.size(); ++i) sample_normal.row(Eigen::Index(i)) = vertex_normal.row(sample[i]);
     roughness = scan_roughness(V, F, vertex_normal);
-    const std::vector<int> piece = geometry::connected_components(F, V.rows());
+    piece = geometry::connected_components(F, V.rows());
     for (const Eigen::Index v : sample) sample_piece.push_back(piece[std::size_t(v)]);
   }
   bool on_border(const geometry::SurfacePoint& sp) const {
@@ -294,8 +295,9 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
       // apart from the face (a laser shadow under the jaw), ears and hair fragments would drag
       // the chin or the outline onto themselves (ict-s003's neutral: the upright fit put the chin
       // on the neck, the face 14 % too large, and lost to an upside-down one, 120 mm off; with
-      // this the upright one wins, though still 19 mm off). The face's piece: where most of the
-      // scan points near the model lie.
+      // this the upright one wins, and with the face piece's own axes among the starts it is
+      // 1.2 mm off: largest_piece). The face's piece: where most of the scan points near the
+      // model lie.
       std::unordered_map<int, int> votes;
       for (std::size_t j = 0; j < d.size(); ++j)
         if (d[j] >= 0 && d[j] <= cut) ++votes[scan.sample_piece[j]];
@@ -416,24 +418,48 @@ ModelReference model_reference(const FaceModel& model) {
 }
 
 // The scan's principal axes: the face is tallest along the first and flattest along the third
-// (of the vertices in a face: a scan may hold unused ones).
+// (of the vertices `keep` marks: those in a face, or those of one piece).
 struct ScanAxes {
-  Eigen::MatrixXd P_used;  // the vertices in a face
+  Eigen::MatrixXd P_used;  // the vertices kept
   Eigen::RowVector3d centre;
   Eigen::Vector3d tall, wide, flat;
   double spread = 0;  // the covariance's trace
 };
-ScanAxes scan_axes(const Mesh& scan, const ScanView& view) {
+ScanAxes scan_axes(const Mesh& scan, const std::vector<bool>& keep) {
   ScanAxes s;
-  s.P_used.resize(std::count(view.in_face.begin(), view.in_face.end(), true), 3);
+  s.P_used.resize(std::count(keep.begin(), keep.end(), true), 3);
   for (Eigen::Index v = 0, i = 0; v < scan.V.rows(); ++v)
-    if (view.in_face[std::size_t(v)]) s.P_used.row(i++) = scan.V.row(v);
+    if (keep[std::size_t(v)]) s.P_used.row(i++) = scan.V.row(v);
   s.centre = s.P_used.colwise().mean();
   const Eigen::MatrixXd C = s.P_used.rowwise() - s.centre;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C.transpose() * C / double(C.rows()));
   s.tall = eig.eigenvectors().col(2), s.wide = eig.eigenvectors().col(1), s.flat = eig.eigenvectors().col(0);
   s.spread = eig.eigenvalues().sum();
   return s;
+}
+
+// The vertices of the scan's largest connected piece (by vertex count). A scan that also holds
+// the shoulders, apart from the face below a laser shadow under the jaw, has its axes turned by
+// them: on sim-dev ict-s003 the tall axis of the whole scan is 22-25 degrees off the face's on
+// every capture, that of the largest piece (face and scalp) within 4. From the whole scan's
+// axes alone the neutral's coarse search ended 12-40 degrees off and its fit 19 mm off.
+std::vector<bool> largest_piece(const ScanView& view) {
+  std::unordered_map<int, int> size;
+  for (std::size_t v = 0; v < view.piece.size(); ++v)
+    if (view.in_face[v]) ++size[view.piece[v]];
+  int best = -1, most = 0;
+  for (const auto& [piece, n] : size)
+    if (n > most) most = n, best = piece;
+  std::vector<bool> keep(view.piece.size(), false);
+  for (std::size_t v = 0; v < keep.size(); ++v) keep[v] = view.in_face[v] && view.piece[v] == best;
+  return keep;
+}
+
+// Whether two sets of axes are the same to within `degrees` (the tall and the flat axis each,
+// either way round).
+bool same_axes(const ScanAxes& a, const ScanAxes& b, double degrees) {
+  const double c = std::cos(degrees * 3.14159265358979 / 180);
+  return std::abs(a.tall.dot(b.tall)) > c && std::abs(a.flat.dot(b.flat)) > c;
 }
 
 // Units unknown: a first guess from the spread of the scan against the mean face's, which
@@ -672,13 +698,18 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   r.scan_roughness = view.roughness;
   r.ms_phase[0] = since();
   const ModelReference ref = model_reference(model);
-  const ScanAxes axes = scan_axes(scan, view);
+  const ScanAxes axes = scan_axes(scan, view.in_face);
   if (o.estimate_scale) unit = unit_from_spread(axes, mean, source);
   else r.units_scale = unit;
   const SampledModel sm = sample_model(mean, modes, K_id, o.sample_step);
   const SampledModel coarse_sm = sm.every(4);  // the coarse search and the short fits need far fewer points
 
   std::vector<FitState> starts = coarse_starts(axes, ref, unit, o.estimate_scale, K);
+  // The face's own piece may be turned from the whole scan (shoulders): its axes start too.
+  if (const ScanAxes piece_axes = scan_axes(scan, largest_piece(view)); !same_axes(axes, piece_axes, 10)) {
+    const std::vector<FitState> more = coarse_starts(piece_axes, ref, unit, o.estimate_scale, K);
+    starts.insert(starts.end(), more.begin(), more.end());
+  }
   const std::vector<std::size_t> order = coarse_search(starts, view, coarse_sm.mean, ref.h, unit);
   r.ms_phase[1] = since();
   if (starts[order[0]].score > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");

@@ -2,6 +2,7 @@
 // person's raw scan, also turned 30 degrees and with a hole.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cstdio>
 
@@ -120,6 +121,48 @@ TEST(DetectLandmarks, ATurnedScanWithAHoleStillGivesThePoints) {
   EXPECT_LT(r.confidence[std::size_t(landmarks::index_of("cheek_l"))], r.confidence[std::size_t(landmarks::index_of("cheek_r"))]);
 }
 
+TEST(DetectLandmarks, ShouldersScannedApartFromTheFaceDoNotTurnIt) {
+  // A scanner that sees the shoulders below a shadow under the jaw: a curved plate as wide as
+  // 1.5 faces are tall, apart from the face, below it and sloping back, with as many vertices.
+  // It turns the whole scan's principal axes by 56 degrees, and the coarse search from those
+  // axes alone put the points 157 mm off; the face's own piece is not turned (sim-dev
+  // ict-s003's shoulders turn them 24 degrees: its neutral's points were 19 mm off).
+  Scan s = person4();
+  const Eigen::RowVector3d lo = s.mesh.V.colwise().minCoeff(), hi = s.mesh.V.colwise().maxCoeff();
+  const double h = hi.y() - lo.y();
+  const int n = int(std::sqrt(double(s.mesh.V.rows())));
+  const Eigen::Index base = s.mesh.V.rows();
+  s.mesh.V.conservativeResize(base + Eigen::Index(n) * n, 3);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double u = double(i) / (n - 1) - 0.5, v = double(j) / (n - 1);  // across, down
+      s.mesh.V.row(base + Eigen::Index(i) * n + j) << 0.5 * (lo.x() + hi.x()) + 1.5 * h * u, lo.y() - 0.15 * h - 0.6 * h * v,
+          lo.z() - 1.5 * h * v - 0.6 * h * u * u;
+    }
+  const Eigen::Index f0 = s.mesh.F.rows();
+  s.mesh.F.conservativeResize(f0 + 2 * Eigen::Index(n - 1) * (n - 1), 3);
+  for (int i = 0, k = 0; i + 1 < n; ++i)
+    for (int j = 0; j + 1 < n; ++j) {
+      const int a = int(base) + i * n + j;
+      s.mesh.F.row(f0 + k++) << a, a + n, a + 1;
+      s.mesh.F.row(f0 + k++) << a + 1, a + n, a + n + 1;
+    }
+  {
+    auto tall = [](const Eigen::MatrixXd& P) {
+      const Eigen::MatrixXd C = P.rowwise() - P.colwise().mean();
+      return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C.transpose() * C).eigenvectors().col(2).eval();
+    };
+    const double turned = std::acos(std::abs(tall(s.mesh.V).dot(tall(s.mesh.V.topRows(base))))) * 180 / M_PI;
+    ASSERT_GT(turned, 40) << "degrees: the shoulders should turn the whole scan's axes";
+  }
+  const geometry::MeshQuery q(s.mesh.V, s.mesh.F);
+  const auto r = reconstruct::detect_landmarks(s.mesh, q, people_model(), {}, "person4 with shoulders");
+  const auto [mean, worst] = errors(r.landmarks, s.truth);
+  std::printf("with shoulders apart from the face: %.2f mm mean, %.2f mm worst\n", mean, worst);
+  EXPECT_LT(mean, 2.5) << "mm";
+  EXPECT_NEAR(r.pose.scale, 1.0, 0.1);
+}
+
 TEST(DetectLandmarks, CliWritesALandmarkFileWithConfidencesAndRefusesWhatItCannotDo) {
   const fs::path dir = test::scratch("detect-cli");
   reconstruct::write_model(dir / "model.glb", people_model());
@@ -207,24 +250,36 @@ TEST(DetectVerdict, AFaceNoModelCanFitIsNotSureAndTheFileIsStillWritten) {
   EXPECT_FALSE(rep["verdict"]["check"].empty());
 }
 
-TEST(DetectVerdict, SureOnAScanItFitsNotSureOnOneItGotWrong) {
+TEST(DetectVerdict, SureOnScansItFitsNotSureOnAFaceItCannotMake) {
   // The scanner of the held-out checks (sim-dev, ICT-FaceKit's model with its expressions):
-  // ict-s001's neutral is found to 0.8 mm and judged sure; ict-s003's (bald, the head tilted
-  // back, the neck scanned apart from the face) is placed a feature low, 19 mm off, and judged
-  // not sure.
+  // ict-s001's and ict-s003's neutrals (ict-s003: bald, the head tilted back, the shoulders
+  // scanned apart from the face, which turn the whole scan's axes 24 degrees) are found to
+  // within 2 mm mean of the truth and judged sure; sfm-s001's, a Surrey-model person the ICT
+  // model cannot make, lands about 4 mm off and is judged not sure.
   const fs::path shared = test::shared_data();
-  if (shared.empty() || !fs::exists(shared / "ict" / "expressions") || !fs::exists(shared / "sim-dev" / "ict-s003"))
-    GTEST_SKIP() << "needs ../shared/data (ict and sim-dev/ict-s003)";
+  if (shared.empty() || !fs::exists(shared / "ict" / "expressions") || !fs::exists(shared / "sim-dev" / "ict-s003") ||
+      !fs::exists(shared / "sim-dev" / "sfm-s001"))
+    GTEST_SKIP() << "needs ../shared/data (ict, sim-dev/ict-s001, ict-s003, sfm-s001)";
   const fs::path dir = test::scratch("detect-verdict-sim");
   auto r = test::run_cli("model import --ict '" + (shared / "ict").string() + "' --expressions '" +
                          (shared / "ict" / "expressions").string() + "' --max-modes 100 --quiet -o '" + (dir / "ict.glb").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const auto& [subject, sure] : {std::pair<const char*, bool>{"ict-s001", true}, {"ict-s003", false}}) {
-    const fs::path scan = shared / "sim-dev" / subject / "neutral.ply";
+  for (const auto& [subject, sure] : {std::pair<const char*, bool>{"ict-s001", true}, {"ict-s003", true}, {"sfm-s001", false}}) {
+    const fs::path scan = shared / "sim-dev" / subject / "neutral.ply", out = dir / (std::string(subject) + ".json");
     r = test::run_cli("landmarks detect '" + scan.string() + "' --model '" + (dir / "ict.glb").string() + "' -o '" +
-                      (dir / (std::string(subject) + ".json")).string() + "' --quiet");
+                      out.string() + "' --quiet");
     EXPECT_EQ(r.exit_code, sure ? 0 : 3) << subject << ": " << r.output;
-    EXPECT_TRUE(fs::exists(dir / (std::string(subject) + ".json")));
+    ASSERT_TRUE(fs::exists(out));
+    const landmarks::Landmarks found = landmarks::read_landmarks(out);
+    const auto truth = nlohmann::json::parse(read_file(shared / "sim-dev" / subject / "gt" / "neutral.landmarks.gt.json"));
+    double sum = 0;
+    for (int k = 0; k < landmarks::kCount; ++k) {
+      const auto& t = truth["landmarks_material_snapped"][std::string(landmarks::names()[std::size_t(k)])];
+      sum += (found.P.row(k) - Eigen::RowVector3d(t[0].get<double>(), t[1].get<double>(), t[2].get<double>())).norm();
+    }
+    const double mean_mm = sum / landmarks::kCount;
+    if (sure) EXPECT_LT(mean_mm, 2.0) << subject;
+    else EXPECT_GT(mean_mm, 2.0) << subject << ": judged not sure, yet right";
   }
 }
 
