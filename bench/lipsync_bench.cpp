@@ -171,7 +171,23 @@ struct Segment {
   double start = 0;
 };
 
+// Festival's rendering of `text` in `voice` at `stretch` into `wav`, and its segments. Kept in
+// /tmp/facerig-festival-cache by voice, stretch and text, so a rerun of the table takes
+// seconds instead of minutes (festival starts once per sentence).
 bool festival_say(const std::string& text, const std::string& voice, double stretch, const std::string& wav, std::vector<Segment>& out) {
+  const std::string dir = "/tmp/facerig-festival-cache";
+  char key[256];
+  std::snprintf(key, sizeof key, "%s/%s-%.2f-%zx", dir.c_str(), voice.c_str(), stretch, std::hash<std::string>{}(text));
+  const std::string cached_wav = std::string(key) + ".wav", cached_seg = std::string(key) + ".seg";
+  out.clear();
+  if (std::FILE* c = std::fopen(cached_seg.c_str(), "r")) {
+    char name[64];
+    double start = 0;
+    while (std::fscanf(c, "%63s %lf", name, &start) == 2) out.push_back({name, start});
+    std::fclose(c);
+    if (!out.empty() && std::system(("cp '" + cached_wav + "' '" + wav + "'").c_str()) == 0) return true;
+    out.clear();
+  }
   const std::string scm = wav + ".scm";
   std::FILE* f = std::fopen(scm.c_str(), "w");
   if (!f) return false;
@@ -183,12 +199,17 @@ bool festival_say(const std::string& text, const std::string& voice, double stre
   if (!p) return false;
   char name[64];
   double end = 0, prev = 0;
-  out.clear();
   while (std::fscanf(p, "%63s %lf", name, &end) == 2) {
     out.push_back({name, prev});
     prev = end;
   }
-  return pclose(p) == 0 && !out.empty();
+  if (pclose(p) != 0 || out.empty()) return false;
+  if (std::system(("mkdir -p '" + dir + "' && cp '" + wav + "' '" + cached_wav + "'").c_str()) == 0)
+    if (std::FILE* c = std::fopen(cached_seg.c_str(), "w")) {
+      for (const auto& s : out) std::fprintf(c, "%s %.6f\n", s.phone.c_str(), s.start);
+      std::fclose(c);
+    }
+  return true;
 }
 
 void festival_table() {

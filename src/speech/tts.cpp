@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "core/error.h"
+#include "speech/closures.h"
 #include "core/files.h"
 
 namespace facerig::speech {
@@ -66,6 +67,8 @@ Speech synthesise(const std::string& text, const std::string& language, const Sy
   const double end = s.duration();
   for (auto& p : s.phonemes) p.time = std::clamp(p.time, 0.0, end);
   std::stable_sort(s.phonemes.begin(), s.phonemes.end(), [](const auto& a, const auto& b) { return a.time < b.time; });
+  // Its stops come at their release: moved to where the lips close.
+  move_stops_to_closures(s);
   return s;
 }
 
