@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "core/error.h"
 #include "speech/dtw.h"
@@ -108,6 +109,38 @@ Warp warp_voiced(const Audio& a, const Audio& b, const std::vector<bool>& voiced
   return w;
 }
 
+// The synthetic sound with the recording's noise: white noise added to bring its noise floor
+// (the 2nd percentile of its 10 ms frame energies, scaled by the two sounds' mean power) up to
+// the recording's, when the recording's is over 6 dB higher. A clean voice aligned to a noisy
+// one pairs its silent closures with noise the features read as sound; with the noise matched
+// (the "matched condition" of noisy speech recognition) they pair alike. bench/lipsync_bench:
+// against festival's voices with reverberation and 20 dB noise the median went 25-41 -> 24-33
+// ms per condition, all 12 conditions 22.5 -> 22.1 ms median, p95 137.7 -> 117.7 ms, p/b/m
+// within 40 ms 199 -> 215 of 288; against espeak-ng's voices 4.0 / 26.5 -> 3.8 / 24.0 ms
+// (English) and 3.8 / 20.5 -> 3.7 / 18.0 ms (Portuguese). (Matching the reverberation too, at
+// the bench's own RT60, did not help: 214 of 288.)
+Audio with_noise_of(const Audio& syn, const Audio& rec, const std::vector<float>& rec_energy_db) {
+  Audio out = syn;
+  auto mean_power = [](const std::vector<float>& x) {
+    double p = 0;
+    for (float v : x) p += double(v) * v;
+    return p / double(std::max<std::size_t>(1, x.size()));
+  };
+  auto floor_of = [](std::vector<float> e) {
+    if (e.empty()) return 0.0;
+    std::nth_element(e.begin(), e.begin() + long(e.size() / 50), e.end());
+    return std::pow(10.0, e[e.size() / 50] / 10.0);
+  };
+  const double rec_floor = floor_of(rec_energy_db) * mean_power(syn.samples) / std::max(1e-20, mean_power(rec.samples));
+  const double syn_floor = floor_of(frame_energy_db(syn.samples, syn.sample_rate, FeatureOptions{}));
+  if (rec_floor < 4 * syn_floor) return out;  // the recording is no noisier than the synthetic sound
+  std::mt19937 rng(7);
+  std::normal_distribution<float> g(0, 1);
+  const double sigma = std::sqrt(rec_floor - syn_floor);
+  for (float& v : out.samples) v += float(sigma * g(rng));
+  return out;
+}
+
 }  // namespace
 
 Warp warp_between(const Audio& a, const Audio& b, double* path_cost) {
@@ -143,7 +176,9 @@ AlignedRecording align_recording(const Audio& recording, const std::string& text
     throw Error(source + ": the transcript takes about " + seconds(out.synthetic_seconds) + " to say, the recording holds " +
                 seconds(out.speech_seconds) + " of speech: is it this recording's transcript?");
 
-  const Warp warp = warp_voiced(syn, rec, voiced_syn, voiced_rec, &out.path_cost);
+  // The warp between the synthetic sound, with the recording's noise, and the recording (each
+  // sound's speech span from its own clean frames).
+  const Warp warp = warp_voiced(with_noise_of(syn, rec, e), rec, voiced_syn, voiced_rec, &out.path_cost);
   out.speech.sample_rate = recording.sample_rate;
   out.speech.samples = to_pcm16(recording);
   out.speech.language = language;
