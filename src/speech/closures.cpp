@@ -45,6 +45,8 @@ void move_stops_to_closures(Speech& s, const ClosureOptions& o) {
     const double earliest = i > 0 ? s.phonemes[i - 1].time + 0.005 : 0.0;
     if (const auto fall = steepest_fall(e, std::max(earliest, p.time - 0.08), p.time + 0.005, o); fall && fall->time < p.time)
       p.time = fall->time;
+    else if (i == 0 || s.phonemes[i - 1].phoneme.starts_with("_"))  // after a pause: the closure is silent
+      p.time = std::max(earliest, p.time - o.after_pause_s);
   }
 }
 

@@ -20,6 +20,7 @@ struct ClosureOptions {
   double hop_s = 0.0025;    // one energy frame per 2.5 ms
   double span_s = 0.010;    // the fall: energy span_s/2 after minus span_s/2 before
   double min_fall_db = 8;   // a smaller fall is no closure (a closure after silence, a weak voice)
+  double after_pause_s = 0.06;  // a stop after a pause: its closure, silent like the pause, taken to last this long
 };
 
 /// Per frame (frame f centred at f hop + window / 2), the log energy in dB of `samples`
@@ -40,7 +41,12 @@ std::optional<Fall> steepest_fall(const std::vector<float>& energy, double from,
 /// (measured on its en-us voices: the pre-emphasised energy is at digital silence from 20-40 ms
 /// before the event to the event); the lips close at the start of that silence, and phonetic
 /// segmentations (festival's, and so its alignment truth) start the stop there. The steepest
-/// fall in the 80 ms before the event is taken; a stop after a pause has none and stays.
+/// fall in the 80 ms before the event is taken. A stop after a pause (or at the start) has no
+/// fall, its closure being as silent as the pause: it is put options.after_pause_s before its
+/// release, not before the pause's start (against festival's voices, whose segmentation gives an
+/// utterance-initial p 80-90 ms of closure, "Please" began 70-90 ms late; p/b/m within 40 ms
+/// 215 -> 220 of 288, median 22.1 -> 21.3 ms). Other stops with no fall (after a fricative, a
+/// weak voice) stay: moving them too made the median 27.5 ms.
 void move_stops_to_closures(Speech& speech, const ClosureOptions& options = {});
 
 }  // namespace facerig::speech

@@ -35,13 +35,14 @@ TEST(Closures, AStopReportedAtItsReleaseMovesToWhereTheSoundStops) {
   EXPECT_DOUBLE_EQ(s.phonemes[2].time, 0.345);
 }
 
-TEST(Closures, AStopAfterAPauseOrNotAStopStays) {
-  // Silence from the start to 0.2 s, a b released there: no fall before it, it stays. An m at a
-  // fall is not a stop and stays too; a fall more than 80 ms before a stop is another sound's.
+TEST(Closures, AStopAfterAPauseClosesBeforeItsReleaseAndNotAStopStays) {
+  // Silence from the start to 0.2 s, a b released there after a pause: its closure is silent,
+  // taken to last 60 ms. An m at a fall is not a stop and stays; a fall more than 80 ms before
+  // a stop is another sound's, and a stop after a vowel with no fall stays.
   speech::Speech s = tone_with_gap(0.6, 0.0, 0.200);
   s.phonemes = {{"_:", 0.0}, {"b", 0.200}};
   speech::move_stops_to_closures(s);
-  EXPECT_DOUBLE_EQ(s.phonemes[1].time, 0.200);
+  EXPECT_NEAR(s.phonemes[1].time, 0.140, 1e-9);
   speech::Speech m = tone_with_gap(0.6, 0.300, 0.450);
   m.phonemes = {{"a", 0.0}, {"m", 0.350}, {"p", 0.450}};
   speech::move_stops_to_closures(m);
