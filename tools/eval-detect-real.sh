@@ -14,9 +14,9 @@ flame="$shared/data/scans/flame-scan"
 lps="$shared/data/scans/lee-perry-smith/LeePerrySmith.glb"
 for m in ict sfm; do
   "$fr" landmarks detect "$flame/scan.obj" --units m --model "$models/$m.glb" --quiet \
-    -o "$out/flame-$m.json" --report "$out/flame-$m.report.json" >/dev/null
+    -o "$out/flame-$m.json" --report "$out/flame-$m.report.json" >/dev/null || [ $? = 3 ]  # 3: not sure, written all the same
   "$fr" landmarks detect "$lps" --units auto --model "$models/$m.glb" --quiet \
-    -o "$out/lps-$m.json" --report "$out/lps-$m.report.json" >/dev/null
+    -o "$out/lps-$m.json" --report "$out/lps-$m.report.json" >/dev/null || [ $? = 3 ]
   for scan in flame lps; do
     mesh="$flame/scan.obj"
     [ "$scan" = lps ] && mesh="$lps"
