@@ -27,7 +27,7 @@ s['name'] += '-detected'
 json.dump(s, open(dst, 'w'), indent=1)
 PY
   "$fr" build "$src" -o "$out/$s-given.glb" --quiet >/dev/null
-  "$fr" build "$out/$s-bare" --detect-landmarks --model "$models/$m.glb" -o "$out/$s-detected.glb" --quiet >/dev/null
+  "$fr" build "$out/$s-bare" --detect-landmarks --accept-unsure --model "$models/$m.glb" -o "$out/$s-detected.glb" --quiet >/dev/null
   # eval_rig.py reads GLB positions as metres (glTF's unit) and scores them in the subject's units.
   for k in given detected; do
     "$PY" "$shared/tools/eval/eval_rig.py" "$src" "$out/$s-$k.glb" > "$out/$s-$k.eval.json"

@@ -11,8 +11,8 @@ source "$here/tools/eval/detect_common.sh"
 mkdir -p "$out"
 for s in ict-s001 ict-s002 sfm-s001; do
   for e in neutral joy sadness fear anger surprise disgust; do
-    "$fr" landmarks detect "$shared/data/sim-dev/$s/$e.ply" --model "$models/${s%%-*}.glb" --quiet -o "$out/$s-$e-geo.json" >/dev/null
-    "$fr" landmarks detect "$shared/data/sim-dev/$s/$e.ply" --model "$models/${s%%-*}.glb" --use-texture --quiet -o "$out/$s-$e-tex.json" >/dev/null
+    "$fr" landmarks detect "$shared/data/sim-dev/$s/$e.ply" --model "$models/${s%%-*}.glb" --quiet -o "$out/$s-$e-geo.json" >/dev/null || [ $? = 3 ]
+    "$fr" landmarks detect "$shared/data/sim-dev/$s/$e.ply" --model "$models/${s%%-*}.glb" --use-texture --quiet -o "$out/$s-$e-tex.json" >/dev/null || [ $? = 3 ]
   done
 done
 "$PY" - "$out" "$shared/data/sim-dev" <<'PY'

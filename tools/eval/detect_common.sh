@@ -16,7 +16,7 @@ mkdir -p "$models"
 detect_row() {
   local a="$1" b="$2" scan="$3" model="$4" gt="$5" base="$6"
   shift 6
-  "$fr" landmarks detect "$scan" --model "$model" --quiet -o "$base.json" --report "$base.report.json" "$@" >/dev/null
+  "$fr" landmarks detect "$scan" --model "$model" --quiet -o "$base.json" --report "$base.report.json" "$@" >/dev/null || [ $? = 3 ]  # 3: not sure, written all the same
   "$PY" - "$a" "$b" "$base.json" "$gt" "$base.report.json" "$here/tools/eval/landmark_error.py" <<'PY'
 import json, subprocess, sys
 a, b, det, gt, rep, scorer = sys.argv[1:7]
