@@ -705,8 +705,10 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   const SampledModel coarse_sm = sm.every(4);  // the coarse search and the short fits need far fewer points
 
   std::vector<FitState> starts = coarse_starts(axes, ref, unit, o.estimate_scale, K);
-  // The face's own piece may be turned from the whole scan (shoulders): its axes start too.
-  if (const ScanAxes piece_axes = scan_axes(scan, largest_piece(view)); !same_axes(axes, piece_axes, 10)) {
+  // The face's own piece may be turned from the whole scan (shoulders): its axes start too,
+  // when it holds a fifth of the scan at least (a scan in many small pieces has no such piece).
+  if (const ScanAxes piece_axes = scan_axes(scan, largest_piece(view));
+      5 * piece_axes.P_used.rows() >= axes.P_used.rows() && !same_axes(axes, piece_axes, 10)) {
     const std::vector<FitState> more = coarse_starts(piece_axes, ref, unit, o.estimate_scale, K);
     starts.insert(starts.end(), more.begin(), more.end());
   }
