@@ -36,15 +36,23 @@ inline std::string_view trim(std::string_view text) {
   return text;
 }
 
+/// The items of `text` between `separator`s, as they are; empty ones kept (positions matter, as
+/// in a CSV row): "a,,b" gives "a", "", "b"; "" gives one empty item.
+inline std::vector<std::string_view> split(std::string_view text, char separator) {
+  std::vector<std::string_view> items;
+  for (std::size_t at = 0;;) {
+    const std::size_t end = text.find(separator, at);
+    items.push_back(text.substr(at, end == std::string_view::npos ? std::string_view::npos : end - at));
+    if (end == std::string_view::npos) return items;
+    at = end + 1;
+  }
+}
+
 /// The items of `text` between `separator`s, trimmed; empty items are dropped.
 inline std::vector<std::string_view> split_trimmed(std::string_view text, char separator) {
   std::vector<std::string_view> items;
-  for (std::size_t at = 0; at <= text.size();) {
-    std::size_t end = text.find(separator, at);
-    if (end == std::string_view::npos) end = text.size();
-    if (const auto item = trim(text.substr(at, end - at)); !item.empty()) items.push_back(item);
-    at = end + 1;
-  }
+  for (const std::string_view item : split(text, separator))
+    if (const auto t = trim(item); !t.empty()) items.push_back(t);
   return items;
 }
 

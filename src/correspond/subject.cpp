@@ -43,6 +43,12 @@ CaptureResult track_capture(const io::Subject& s, const io::CaptureEntry& e, con
 }
 }  // namespace
 
+CorrespondOptions projection_options(const CorrespondOptions& options, bool trust_landmarks) {
+  CorrespondOptions o = options;
+  if (trust_landmarks) o.lip_seam = false;
+  return o;
+}
+
 std::vector<CaptureResult> correspond_subject(const io::Subject& s, const CorrespondOptions& options,
                                               bool trust_landmarks, const std::function<void(int, int)>& progress,
                                               bool all_textures) {
@@ -57,8 +63,7 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
     const std::lock_guard lock(report);
     if (progress) progress(++done, total);
   };
-  CorrespondOptions projection = options;
-  if (trust_landmarks) projection.lip_seam = false;
+  const CorrespondOptions projection = projection_options(options, trust_landmarks);
   // The neutral first: expressions start from it (track) or predict their edge landmarks from it.
   landmarks::Landmarks neutral_landmarks;
   std::size_t first = 0;

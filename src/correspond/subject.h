@@ -20,6 +20,11 @@ struct CaptureResult {
   double read_ms = 0;
 };
 
+/// The options every projected capture of a subject uses: with `trust_landmarks` (the seed
+/// paper's pinning) each landmark stays where it was given, closed lips' inner points included
+/// (no lip seam); tracking follows the same rule (TrackOptions::lip_seam).
+CorrespondOptions projection_options(const CorrespondOptions& options, bool trust_landmarks);
+
 /// Loads and corresponds every capture (the textures of all with `all_textures`, else the
 /// neutral's only: a rig needs no other). Unless `trust_landmarks`, an
 /// expression's contour landmarks clicked on its scan's edge are predicted from the neutral

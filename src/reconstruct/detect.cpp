@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <string_view>
 #include <unordered_map>
 
@@ -71,8 +72,7 @@ struct ScanView {
   std::vector<Eigen::Index> sample;  // every 15th vertex off the border, for scan-to-model matches
   Eigen::MatrixXd sample_normal;     // their unit normals (area-weighted)
   Eigen::MatrixXd used_normal;       // unit vertex normals of `used` (rows of `nearest`)
-  std::vector<int> sample_piece;     // their connected piece of the scan
-  std::vector<int> piece;            // per vertex: its connected piece
+  std::vector<int> piece;            // per vertex: its connected piece of the scan
   double roughness = 0;              // the scan's own: see scan_roughness
   const Eigen::MatrixXd& V() const { return surface.V(); }
 
@@ -100,7 +100,6 @@ struct ScanView {
     for (std::size_t i = 0; i < sample.size(); ++i) sample_normal.row(Eigen::Index(i)) = vertex_normal.row(sample[i]);
     roughness = scan_roughness(V, F, vertex_normal);
     piece = geometry::connected_components(F, V.rows());
-    for (const Eigen::Index v : sample) sample_piece.push_back(piece[std::size_t(v)]);
   }
   bool on_border(const geometry::SurfacePoint& sp) const {
     constexpr double eps = 1e-6;
@@ -300,12 +299,12 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
       // model lie.
       std::unordered_map<int, int> votes;
       for (std::size_t j = 0; j < d.size(); ++j)
-        if (d[j] >= 0 && d[j] <= cut) ++votes[scan.sample_piece[j]];
+        if (d[j] >= 0 && d[j] <= cut) ++votes[scan.piece[std::size_t(scan.sample[j])]];
       int face_piece = -1, most = 0;
       for (const auto& [piece, count] : votes)
         if (count > most) most = count, face_piece = piece;
       for (std::size_t j = 0; j < d.size(); ++j)
-        if (d[j] >= 0 && d[j] <= cut && scan.sample_piece[j] == face_piece) {
+        if (d[j] >= 0 && d[j] <= cut && scan.piece[std::size_t(scan.sample[j])] == face_piece) {
           rows.push_back(to[j]);
           target.push_back(scan.V().row(scan.sample[j]).transpose());
           normal.push_back(scan.sample_normal.row(Eigen::Index(j)).transpose());
@@ -458,7 +457,7 @@ std::vector<bool> largest_piece(const ScanView& view) {
 // Whether two sets of axes are the same to within `degrees` (the tall and the flat axis each,
 // either way round).
 bool same_axes(const ScanAxes& a, const ScanAxes& b, double degrees) {
-  const double c = std::cos(degrees * 3.14159265358979 / 180);
+  const double c = std::cos(degrees * std::numbers::pi / 180);
   return std::abs(a.tall.dot(b.tall)) > c && std::abs(a.flat.dot(b.flat)) > c;
 }
 

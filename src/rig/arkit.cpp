@@ -23,24 +23,16 @@ const MorphTarget* named(const std::vector<MorphTarget>& source, std::string_vie
   return nullptr;
 }
 
-// The items of `text` between `separator`s, empty ones kept (a CSV's positions matter); each
-// trimmed when `trimmed`.
-std::vector<std::string_view> split_all(std::string_view text, char separator, bool trimmed) {
-  std::vector<std::string_view> out;
-  for (std::size_t at = 0;;) {
-    const std::size_t end = text.find(separator, at);
-    const std::string_view item = text.substr(at, end == std::string_view::npos ? std::string_view::npos : end - at);
-    out.push_back(trimmed ? trim(item) : item);
-    if (end == std::string_view::npos) return out;
-    at = end + 1;
-  }
+// A CSV row's fields, each trimmed, empty ones kept.
+std::vector<std::string_view> fields(std::string_view line) {
+  std::vector<std::string_view> f = split(line, ',');
+  for (auto& x : f) x = trim(x);
+  return f;
 }
-
-std::vector<std::string_view> fields(std::string_view line) { return split_all(line, ',', true); }
 
 // HH:MM:SS:FF or HH:MM:SS:FF.fff, in seconds.
 bool parse_timecode(std::string_view text, double fps, double& seconds) {
-  const std::vector<std::string_view> parts = split_all(text, ':', false);
+  const std::vector<std::string_view> parts = split(text, ':');
   if (parts.size() != 4) return false;
   double v[4];
   for (int k = 0; k < 4; ++k)
@@ -92,7 +84,7 @@ ArkitShapes arkit_shapes(const std::vector<MorphTarget>& source, Eigen::Index ve
       const bool left = n.ends_with("Left"), right = n.ends_with("Right");
       const std::string stem = left ? n.substr(0, n.size() - 4) : right ? n.substr(0, n.size() - 5) : n;
       if (left || right) {
-        if (const MorphTarget* s = named(source, stem + (left ? "_L" : "_R"))) add(*s);
+        if (const MorphTarget* half = named(source, stem + (left ? "_L" : "_R"))) add(*half);
       } else {
         const MorphTarget* l = named(source, stem + "_L");
         const MorphTarget* r = named(source, stem + "_R");
@@ -109,7 +101,7 @@ ArkitShapes arkit_shapes(const std::vector<MorphTarget>& source, Eigen::Index ve
 std::vector<Key> parse_arkit_csv(std::string_view text, const std::string& source, double timecode_fps) {
   if (!(timecode_fps > 0)) throw Error(source + ": the timecode's frame rate must be positive");
   std::vector<std::string_view> lines;
-  for (std::string_view line : split_all(text, '\n', false)) {
+  for (std::string_view line : split(text, '\n')) {
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (!trim(line).empty()) lines.push_back(line);
   }

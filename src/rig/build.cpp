@@ -47,9 +47,8 @@ std::optional<std::vector<correspond::CaptureResult>> registered_captures(const 
   std::vector<correspond::CaptureResult> out;
   correspond::CaptureResult n;
   n.name = "neutral";
-  correspond::CorrespondOptions projection = o.correspond;
-  if (o.trust_landmarks) projection.lip_seam = false;  // the landmarks where they were given
-  n.result = correspond::correspond(neutral.mesh, *neutral.surface, neutral.landmarks, projection,
+  n.result = correspond::correspond(neutral.mesh, *neutral.surface, neutral.landmarks,
+                                    correspond::projection_options(o.correspond, o.trust_landmarks),
                                     s.captures.front().mesh.string());
   out.reserve(s.captures.size());  // P0 below refers into out: no reallocation after this
   out.push_back(std::move(n));

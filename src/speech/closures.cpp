@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "speech/audio.h"
+
 namespace facerig::speech {
 
 std::vector<float> closure_energy(const std::vector<float>& samples, int rate, const ClosureOptions& o) {
@@ -36,9 +38,7 @@ std::optional<Fall> steepest_fall(const std::vector<float>& e, double from, doub
 }
 
 void move_stops_to_closures(Speech& s, const ClosureOptions& o) {
-  std::vector<float> x(s.samples.size());
-  for (std::size_t i = 0; i < x.size(); ++i) x[i] = float(s.samples[i]) / 32768.0f;
-  const std::vector<float> e = closure_energy(x, s.sample_rate, o);
+  const std::vector<float> e = closure_energy(from_pcm16(s.samples, s.sample_rate).samples, s.sample_rate, o);
   for (std::size_t i = 0; i < s.phonemes.size(); ++i) {
     auto& p = s.phonemes[i];
     if (p.phoneme != "p" && p.phoneme != "b") continue;

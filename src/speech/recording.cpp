@@ -119,7 +119,8 @@ Warp warp_voiced(const Audio& a, const Audio& b, const std::vector<bool>& voiced
 // within 40 ms 199 -> 215 of 288; against espeak-ng's voices 4.0 / 26.5 -> 3.8 / 24.0 ms
 // (English) and 3.8 / 20.5 -> 3.7 / 18.0 ms (Portuguese). (Matching the reverberation too, at
 // the bench's own RT60, did not help: 214 of 288.)
-Audio with_noise_of(const Audio& syn, const Audio& rec, const std::vector<float>& rec_energy_db) {
+Audio with_noise_of(const Audio& syn, const std::vector<float>& syn_energy_db, const Audio& rec,
+                    const std::vector<float>& rec_energy_db) {
   Audio out = syn;
   auto mean_power = [](const std::vector<float>& x) {
     double p = 0;
@@ -132,7 +133,7 @@ Audio with_noise_of(const Audio& syn, const Audio& rec, const std::vector<float>
     return std::pow(10.0, e[e.size() / 50] / 10.0);
   };
   const double rec_floor = floor_of(rec_energy_db) * mean_power(syn.samples) / std::max(1e-20, mean_power(rec.samples));
-  const double syn_floor = floor_of(frame_energy_db(syn.samples, syn.sample_rate, FeatureOptions{}));
+  const double syn_floor = floor_of(syn_energy_db);
   if (rec_floor < 4 * syn_floor) return out;  // the recording is no noisier than the synthetic sound
   std::mt19937 rng(7);
   std::normal_distribution<float> g(0, 1);
@@ -168,7 +169,8 @@ AlignedRecording align_recording(const Audio& recording, const std::string& text
   const Audio syn = resample(from_pcm16(out.synthetic.samples, out.synthetic.sample_rate), o.feature_rate);
   // Each sound's frame energies once: for the silence check above, the lengths and the warp.
   const std::vector<bool> voiced_rec = voiced_frames(e);
-  const std::vector<bool> voiced_syn = voiced_frames(frame_energy_db(syn.samples, syn.sample_rate, fo));
+  const std::vector<float> e_syn = frame_energy_db(syn.samples, syn.sample_rate, fo);
+  const std::vector<bool> voiced_syn = voiced_frames(e_syn);
   out.speech_seconds = speech_seconds(voiced_rec, fo);
   out.synthetic_seconds = speech_seconds(voiced_syn, fo);
   const double ratio = out.synthetic_seconds / std::max(1e-3, out.speech_seconds);
@@ -178,7 +180,7 @@ AlignedRecording align_recording(const Audio& recording, const std::string& text
 
   // The warp between the synthetic sound, with the recording's noise, and the recording (each
   // sound's speech span from its own clean frames).
-  const Warp warp = warp_voiced(with_noise_of(syn, rec, e), rec, voiced_syn, voiced_rec, &out.path_cost);
+  const Warp warp = warp_voiced(with_noise_of(syn, e_syn, rec, e), rec, voiced_syn, voiced_rec, &out.path_cost);
   out.speech.sample_rate = recording.sample_rate;
   out.speech.samples = to_pcm16(recording);
   out.speech.language = language;

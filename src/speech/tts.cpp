@@ -8,8 +8,8 @@
 #include <mutex>
 
 #include "core/error.h"
-#include "speech/closures.h"
 #include "core/files.h"
+#include "speech/closures.h"
 
 namespace facerig::speech {
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "speech/audio.h"
 #include "speech/closures.h"
 #include "speech/tts.h"
 
@@ -54,10 +55,8 @@ TEST(Closures, EspeakStopsStartWhereTheirSoundFalls) {
   // espeak-ng's own rendering: after synthesise, each p and b that follows a vowel sits at a
   // fall of at least 8 dB (its energy over the next 10 ms below the last 10 ms).
   const speech::Speech s = speech::synthesise("a happy baby kept a puppy", "en-us");
-  std::vector<float> x(s.samples.size());
-  for (std::size_t i = 0; i < x.size(); ++i) x[i] = float(s.samples[i]) / 32768.0f;
   const speech::ClosureOptions o;
-  const std::vector<float> e = speech::closure_energy(x, s.sample_rate, o);
+  const std::vector<float> e = speech::closure_energy(speech::from_pcm16(s.samples, s.sample_rate).samples, s.sample_rate, o);
   int stops = 0, at_fall = 0;
   for (const auto& p : s.phonemes) {
     if (p.phoneme != "p" && p.phoneme != "b") continue;
