@@ -14,7 +14,8 @@ namespace facerig::correspond {
 namespace {
 CaptureResult correspond_capture(const io::Subject& s, const io::CaptureEntry& e, const CorrespondOptions& options,
                                  const landmarks::Landmarks* neutral_landmarks, bool all_textures,
-                                 landmarks::Landmarks* landmarks_out, io::Capture* capture_out = nullptr) {
+                                 landmarks::Landmarks* landmarks_out, io::Capture* capture_out = nullptr,
+                                 const align::HeadReference* head = nullptr) {
   using Clock = std::chrono::steady_clock;
   CaptureResult c;
   c.name = e.name;
@@ -24,13 +25,14 @@ CaptureResult correspond_capture(const io::Subject& s, const io::CaptureEntry& e
   const geometry::MeshQuery& q = *cap.surface;  // built by load_capture
   if (neutral_landmarks) c.repair = repair_edge_landmarks(*neutral_landmarks, cap.landmarks, cap.mesh, q);
   c.result = correspond(cap.mesh, q, cap.landmarks, options, e.mesh.string());
+  if (head) c.head = align::head_motion(*head, c.result.mesh.V, q);
   if (landmarks_out) *landmarks_out = cap.landmarks;
   if (capture_out) *capture_out = std::move(cap);
   return c;
 }
 
 CaptureResult track_capture(const io::Subject& s, const io::CaptureEntry& e, const TrackPrecomputation& pre,
-                            const TrackOptions& options, bool all_textures) {
+                            const TrackOptions& options, bool all_textures, const align::HeadReference* head) {
   using Clock = std::chrono::steady_clock;
   CaptureResult c;
   c.name = e.name;
@@ -39,6 +41,7 @@ CaptureResult track_capture(const io::Subject& s, const io::CaptureEntry& e, con
   io::Capture cap = io::load_capture(s, e, all_textures);
   c.read_ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
   c.result = track(pre, cap.mesh, *cap.surface, cap.landmarks, options, e.mesh.string(), &c.track);
+  if (head) c.head = align::head_motion(*head, c.result.mesh.V, *cap.surface);
   return c;
 }
 }  // namespace
@@ -98,6 +101,12 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
       tracking ? track_precomputation(out[0].result.mesh.V, out[0].result.mesh.F, options.steps,
                                       track_options.node_steps_back, track_options.cotangent)
                : TrackPrecomputation{};
+  // The head's motion comes from the skin over the skull too, where the neutral's scan shows it.
+  std::optional<align::HeadReference> head;
+  if (has_neutral) {
+    head = align::head_reference(out[0].result.mesh.V, neutral_capture.mesh);
+    if (head->skull.rows() == 0) head.reset();
+  }
   // Then the expressions, independent of each other, as parallel tasks (each builds its own
   // BVH; TBB shares the cores with the loops inside). Errors surface in capture order, as a
   // serial loop's would.
@@ -106,11 +115,11 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       try {
         if (tracking) {
-          out[i] = track_capture(s, s.captures[i], pre, track_options, all_textures);
+          out[i] = track_capture(s, s.captures[i], pre, track_options, all_textures, head ? &*head : nullptr);
         } else {
           const bool repair = !trust_landmarks && s.captures[i].name != "neutral" && first == 1;
           out[i] = correspond_capture(s, s.captures[i], projection, repair ? &neutral_landmarks : nullptr, all_textures,
-                                      nullptr);
+                                      nullptr, nullptr, head ? &*head : nullptr);
         }
         finished();
       } catch (...) {

@@ -1,9 +1,11 @@
 // Correspondence of every capture of a subject, the neutral first.
 #pragma once
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "align/head_motion.h"
 #include "correspond/correspond.h"
 #include "correspond/landmark_repair.h"
 #include "correspond/track.h"
@@ -17,6 +19,9 @@ struct CaptureResult {
   LandmarkRepair repair;  // contour landmarks predicted from the neutral (expressions only, method project)
   bool tracked = false;   // deformed from the neutral (method track) rather than projected
   TrackReport track;      // when tracked
+  // The head's motion from the neutral (expressions, when the neutral's scan shows skin over
+  // the skull: align/head_motion.h); a rig removes it. Empty: the face's stable region decides.
+  std::optional<align::HeadMotion> head;
   double read_ms = 0;
 };
 

@@ -27,16 +27,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// Triangles that touch the border: a closest point there is the last point seen, not the skin's.
-std::vector<bool> border_faces(const Eigen::MatrixXi& F, Eigen::Index vertex_count) {
-  const std::vector<bool> border_vertex = geometry::find_borders(F, vertex_count).vertex;
-  std::vector<bool> out(static_cast<std::size_t>(F.rows()), false);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    out[std::size_t(f)] = border_vertex[std::size_t(F(f, 0))] || border_vertex[std::size_t(F(f, 1))] ||
-                          border_vertex[std::size_t(F(f, 2))];
-  return out;
-}
-
 }  // namespace
 
 TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen::MatrixXi& F, const std::string& steps,
@@ -247,7 +237,7 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   // Phase 1, what the scan can say: its normals and its border (holes, the edge of the view),
   // where a closest point is not the skin's point but only the last one seen.
   const Eigen::MatrixXd scan_fn = scan_face_normals(scan, query, lm);
-  const std::vector<bool> border_face = border_faces(scan.F, scan.V.rows());
+  const std::vector<bool> border_face = geometry::faces_touching_border(scan.F, scan.V.rows());
 
   // Phase 2, how sure each landmark is: a contour point clicked on the scan's border is the last
   // point the scanner saw, not the same skin point as the neutral's, so it fades out near the

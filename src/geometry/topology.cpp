@@ -43,6 +43,15 @@ Borders find_borders(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
   return b;
 }
 
+std::vector<bool> faces_touching_border(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
+  const std::vector<bool> border_vertex = find_borders(F, n_vertices).vertex;
+  std::vector<bool> out(static_cast<std::size_t>(F.rows()), false);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    out[std::size_t(f)] = border_vertex[std::size_t(F(f, 0))] || border_vertex[std::size_t(F(f, 1))] ||
+                          border_vertex[std::size_t(F(f, 2))];
+  return out;
+}
+
 std::vector<std::array<int, 2>> border_edges(const Eigen::MatrixXi& F) {
   auto count = edge_counts(F);
   std::vector<std::array<int, 2>> edges;

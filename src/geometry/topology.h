@@ -28,6 +28,15 @@ struct Borders {
 ///   n_vertices  #V
 Borders find_borders(const Eigen::MatrixXi& F, Eigen::Index n_vertices);
 
+/// The triangles with a vertex on a border: a closest point on one of them may be the last point a
+/// scanner saw rather than the skin's own (track.cpp, head_motion.cpp refuse such matches).
+///
+/// Inputs:
+///   F  #F by 3 vertex ids
+///   n_vertices  #V
+/// Returns #F flags.
+std::vector<bool> faces_touching_border(const Eigen::MatrixXi& F, Eigen::Index n_vertices);
+
 /// The border edges as vertex pairs, each once, in triangle order.
 ///
 /// Inputs:

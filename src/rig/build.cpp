@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "align/head_motion.h"
 #include "align/rigid.h"
 #include "correspond/registered.h"
 #include "geometry/mesh_query.h"
@@ -111,8 +112,17 @@ BuildResult rig_from_correspondence(const io::Subject& s, const std::vector<corr
       b.report["captures"][c.name] = j;
       continue;
     }
-    // T maps the neutral onto the expression; its inverse brings the expression home.
-    const auto fit = align::robust_procrustes(P0, c.result.mesh.V, prior, 0.002 * h);
+    // T maps the neutral onto the expression; its inverse brings the expression home. Where the
+    // correspondence estimated it with the skull's skin (align/head_motion.h) that estimate is
+    // used; otherwise the face's stable region, robustly.
+    align::HeadMotion fit;
+    if (c.head) {
+      fit = *c.head;
+    } else {
+      const auto face = align::robust_procrustes(P0, c.result.mesh.V, prior, 0.002 * h);
+      fit.T = face.T;
+      fit.face_rms = face.inlier_rms;
+    }
     b.motion[c.name] = fit.T;
     const align::RigidTransform home = fit.T.inverse();
     const Eigen::MatrixXd D = home.apply(c.result.mesh.V) - P0;
@@ -123,7 +133,9 @@ BuildResult rig_from_correspondence(const io::Subject& s, const std::vector<corr
     j["motion_removed"] = {{"rotation_deg", fit.T.rotation_degrees()},
                            {"translation", {fit.T.t[0], fit.T.t[1], fit.T.t[2]}},
                            {"rotation", {{R(0, 0), R(0, 1), R(0, 2)}, {R(1, 0), R(1, 1), R(1, 2)}, {R(2, 0), R(2, 1), R(2, 2)}}},
-                           {"stable_region_rms", fit.inlier_rms}};
+                           {"stable_region_rms", fit.face_rms},
+                           {"skull_points", fit.skull_points},
+                           {"skull_rms", fit.skull_rms}};
     j["displacement"] = {{"mean", len.mean()}, {"max", len.maxCoeff()}};
     b.report["captures"][c.name] = j;
   }

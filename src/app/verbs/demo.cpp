@@ -87,7 +87,7 @@ int run_demo(const DemoArgs& a) {
   const fs::path glb = a.out / "neutral.glb";
   io::write_glb(glb, neutral.mesh, {{"source", "facerig demo"}});
   std::printf("   wrote %s\n\n", glb.string().c_str());
-  std::printf("5. rig: expressions aligned to the neutral (robust Procrustes), displacement shapes as morph targets\n");
+  std::printf("5. rig: expressions aligned to the neutral (the head's motion from the face's stable region and the skin over the skull), displacement shapes as morph targets\n");
   {
     const rig::BuildResult b = rig::rig_from_correspondence(s, run.results);  // step 3's correspondence
     const fs::path rig_path = a.out / "rig.glb";
