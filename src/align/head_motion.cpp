@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -51,12 +52,17 @@ HeadMotion head_motion(const HeadReference& ref, const Eigen::MatrixXd& face, co
   if (face.rows() != ref.face.rows() || face.cols() != 3)
     throw Error("head motion: the capture has " + std::to_string(face.rows()) + " face vertices, the neutral " +
                 std::to_string(ref.face.rows()) + ": both must be in template topology");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
   HeadMotion m;
   // Phase 1, the face alone: the stable region, robustly (what an expression moved stops pulling).
   const RobustFit fit = robust_procrustes(ref.face, face, ref.prior, 0.002 * ref.h);
   m.T = fit.T;
   m.face_rms = fit.inlier_rms;
-  if (ref.skull.rows() == 0) return m;
+  if (ref.skull.rows() == 0) {
+    m.ms = elapsed();
+    return m;
+  }
 
   // Phase 2, the skull's skin joins: Gauss-Newton on (small turn w about the face's centre c,
   // shift s), the face's weights held from phase 1, the skull's reweighted every round.
@@ -126,9 +132,10 @@ HeadMotion head_motion(const HeadReference& ref, const Eigen::MatrixXd& face, co
     if (w.norm() > 0) step.R = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
     step.t = c - step.R * c + x.tail<3>();
     m.T = step.after(m.T);
-    if (w.norm() * ref.h + x.tail<3>().norm() < 1e-7 * ref.h) break;
+    if (w.norm() * ref.h + x.tail<3>().norm() < 1e-5 * ref.h) break;  // 1 micrometre on a face
   }
   m.iterations = std::min(m.iterations, o.max_iterations);
+  m.ms = elapsed();
   return m;
 }
 

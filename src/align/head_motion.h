@@ -52,7 +52,8 @@ struct HeadMotion {
   double face_rms = 0;    // weighted RMS of the stable region after the fit
   int skull_points = 0;   // skull points matched in the last round (0: the face alone)
   double skull_rms = 0;   // their point-to-plane RMS
-  int iterations = 0;
+  int iterations = 0;     // Gauss-Newton rounds of the joint fit
+  double ms = 0;          // time of the whole estimate
 };
 
 /// The rigid motion from the neutral to a capture: robust Procrustes of the stable region

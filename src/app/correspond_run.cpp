@@ -80,7 +80,9 @@ SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, co
                           {"translation", {T.t[0], T.t[1], T.t[2]}},
                           {"skull_points", c.head->skull_points},
                           {"skull_rms", c.head->skull_rms},
-                          {"stable_region_rms", c.head->face_rms}};
+                          {"stable_region_rms", c.head->face_rms},
+                          {"iterations", c.head->iterations},
+                          {"ms", c.head->ms}};
     }
     j["time_ms"]["read"] = c.read_ms;
     j["time_ms"]["write"] = write_ms;
