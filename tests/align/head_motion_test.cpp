@@ -8,12 +8,16 @@
 
 #include "align/head_motion.h"
 #include "align/rigid.h"
+#include "align/stable_region.h"
+#include "core/files.h"
 #include "core/error.h"
 #include "correspond/correspond.h"
+#include "correspond/subject.h"
 #include "geometry/mesh_query.h"
 #include "io/subject.h"
 #include "landmarks/facerig48.h"
 #include "test_support.h"
+#include <nlohmann/json.hpp>
 
 using namespace facerig;
 
@@ -129,4 +133,37 @@ TEST(HeadMotion, AScanOfTheFaceAloneLeavesTheStableRegionToDecide) {
   EXPECT_EQ(m.skull_points, 0);
   // A capture in another topology is refused with the counts.
   EXPECT_THROW(align::head_motion(ref, Pk.topRows(100), q), Error);
+}
+
+TEST(HeadMotion, TheSampleSubjectsHeadMotionComesCloserToTheTruthWithTheSidesOfItsHead) {
+  // The sample's scans reach beyond the face to the sides of the head (the skull points there);
+  // each expression's head motion, estimated with the correspondence, against gt/truth.json,
+  // and against the stable region alone on the same tracked faces.
+  const io::Subject s = io::read_subject(test::sample_subject());
+  const auto truth = nlohmann::json::parse(read_file(test::sample_subject() / "gt/truth.json"));
+  const auto captures = correspond::correspond_subject(s, {}, false, {}, false);
+  const Eigen::MatrixXd& P0 = captures.front().result.mesh.V;
+  const double h = landmarks::face_size(landmarks::template_landmarks(P0));
+  double with_skull = 0, face_alone = 0;
+  int n = 0;
+  for (const auto& c : captures) {
+    if (c.name == "neutral") continue;
+    ASSERT_TRUE(c.head.has_value()) << c.name;
+    EXPECT_GT(c.head->skull_points, 300) << c.name;
+    const auto& m = truth["captures"][c.name]["rigid_motion"];
+    align::RigidTransform gt;
+    for (int i = 0; i < 3; ++i) {
+      gt.t[i] = m["translation"][i].get<double>();
+      for (int j = 0; j < 3; ++j) gt.R(i, j) = m["rotation"][i][j].get<double>();
+    }
+    const auto face = align::robust_procrustes(P0, c.result.mesh.V, align::stable_region_weights(P0), 0.002 * h);
+    with_skull += apart_mm(c.head->T, gt, P0);
+    face_alone += apart_mm(face.T, gt, P0);
+    ++n;
+  }
+  with_skull /= n, face_alone /= n;
+  std::printf("sample subject, mean head motion error over %d expressions: %.3f mm with the skull's skin, %.3f "
+              "with the stable region alone\n", n, with_skull, face_alone);
+  EXPECT_LT(with_skull, face_alone);
+  EXPECT_LT(with_skull, 0.7);
 }
