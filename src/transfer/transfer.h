@@ -27,9 +27,11 @@ struct TransferOptions {
   /// before any method: the base's correspondence noise (each capture's range noise, skin that
   /// slid) is not the expression and should not reach another face. 0: the shapes as they are.
   /// 30: on same-intensity pairs (docs/transfer.md) the transferred shapes' roughness falls
-  /// from 2.7x the truth's to 0.5x (worst shape 0.97x; mu = 10 leaves sadness at 1.26x) and the
-  /// error by 0.03-0.06 mm for every method; mu = 100 and 300 change the error by < 0.01 mm.
-  double smoothing = 30;
+  /// from 2.7x the truth's to 0.5x and the error by 0.03-0.06 mm for every method; mu = 100 and
+  /// 300 change the error by < 0.01 mm. 60: with the rigs of 2026-12-21 (skull-aided head
+  /// motion) the two roughest ICT shapes were 1.21x and 1.24x the truth's at 30, 1.14x and 1.12x
+  /// at 60 (1.14x, 1.06x at 100), the error the same to 0.001 mm; 60 costs 20 ms, 100 80 ms.
+  double smoothing = 60;
   /// deformation: weight of each vertex's pull |d_i - s D_i|^2 towards the base's displacement at
   /// the target's size s, against the edge terms (0: gradients alone, the translation set from
   /// the stable region). The gradients integrated alone drift over long thin parts (the lips,
