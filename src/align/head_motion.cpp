@@ -16,11 +16,16 @@
 
 namespace facerig::align {
 
-HeadReference head_reference(const Eigen::MatrixXd& face, const Mesh& neutral_scan, const HeadMotionOptions& o) {
+HeadReference face_reference(const Eigen::MatrixXd& face) {
   HeadReference ref;
   ref.face = face;
   ref.prior = stable_region_weights(face);
   ref.h = landmarks::face_size(landmarks::template_landmarks(face));
+  return ref;
+}
+
+HeadReference head_reference(const Eigen::MatrixXd& face, const Mesh& neutral_scan, const HeadMotionOptions& o) {
+  HeadReference ref = face_reference(face);
   // Up the face: from the mouth corners' middle to the outer eye corners'.
   auto row = [&](const char* name) { return Eigen::Vector3d(face.row(landmarks::index_of(name)).transpose()); };
   const Eigen::Vector3d mouth = (row("mouth_corner_l") + row("mouth_corner_r")) / 2;
@@ -47,20 +52,38 @@ HeadReference head_reference(const Eigen::MatrixXd& face, const Mesh& neutral_sc
   return ref;
 }
 
-HeadMotion head_motion(const HeadReference& ref, const Eigen::MatrixXd& face, const geometry::MeshQuery& scan,
-                       const HeadMotionOptions& o) {
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+RobustFit stable_region_fit(const HeadReference& ref, const Eigen::MatrixXd& face) {
   if (face.rows() != ref.face.rows() || face.cols() != 3)
     throw Error("head motion: the capture has " + std::to_string(face.rows()) + " face vertices, the neutral " +
                 std::to_string(ref.face.rows()) + ": both must be in template topology");
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
+  return robust_procrustes(ref.face, face, ref.prior, 0.002 * ref.h);
+}
+}  // namespace
+
+HeadMotion stable_region_motion(const HeadReference& ref, const Eigen::MatrixXd& face) {
+  const auto t0 = Clock::now();
+  const RobustFit fit = stable_region_fit(ref, face);
   HeadMotion m;
+  m.T = fit.T;
+  m.face_rms = fit.inlier_rms;
+  m.ms = ms_since(t0);
+  return m;
+}
+
+HeadMotion head_motion(const HeadReference& ref, const Eigen::MatrixXd& face, const geometry::MeshQuery& scan,
+                       const HeadMotionOptions& o) {
+  const auto t0 = Clock::now();
   // Phase 1, the face alone: the stable region, robustly (what an expression moved stops pulling).
-  const RobustFit fit = robust_procrustes(ref.face, face, ref.prior, 0.002 * ref.h);
+  const RobustFit fit = stable_region_fit(ref, face);
+  HeadMotion m;
   m.T = fit.T;
   m.face_rms = fit.inlier_rms;
   if (ref.skull.rows() == 0) {
-    m.ms = elapsed();
+    m.ms = ms_since(t0);
     return m;
   }
 
@@ -135,7 +158,7 @@ HeadMotion head_motion(const HeadReference& ref, const Eigen::MatrixXd& face, co
     if (w.norm() * ref.h + x.tail<3>().norm() < 1e-5 * ref.h) break;  // 1 micrometre on a face
   }
   m.iterations = std::min(m.iterations, o.max_iterations);
-  m.ms = elapsed();
+  m.ms = ms_since(t0);
   return m;
 }
 

@@ -41,6 +41,11 @@ struct HeadReference {
   int skull_found = 0;     // skull points found before the subsample
 };
 
+/// The reference without skull points: the stable-region weights and the face size of the
+/// neutral corresponded `face` (#V by 3, template topology), for captures with no scan (a
+/// registered set) or a scan of the face alone.
+HeadReference face_reference(const Eigen::MatrixXd& face);
+
 /// Inputs:
 ///   face  #V by 3 the neutral corresponded (template topology: rows 0..47 the landmarks)
 ///   neutral_scan  the neutral's scan in the same frame (its border vertices are never used)
@@ -59,8 +64,12 @@ struct HeadMotion {
   double ms = 0;          // time of the whole estimate
 };
 
-/// The rigid motion from the neutral to a capture: robust Procrustes of the stable region
-/// (robust_procrustes, min sigma 0.002 h), then, when the reference has skull points, a joint
+/// The rigid motion from the neutral to a capture by the face alone: robust Procrustes of the
+/// stable region (robust_procrustes with ref.prior, min sigma 0.002 h). `face` #V by 3 the
+/// capture corresponded (same topology as ref.face).
+HeadMotion stable_region_motion(const HeadReference& ref, const Eigen::MatrixXd& face);
+
+/// The rigid motion from the neutral to a capture: stable_region_motion, then, when the reference has skull points, a joint
 /// Gauss-Newton fit of that region's weighted point-to-point terms and the skull points'
 /// point-to-plane distances to the capture's scan (closest points within reach, off the scan's
 /// border; Geman-McClure weights, sigma = max(min_sigma h, 1.4826 median)).

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include "app/progress.h"
+#include "rig/build.h"
 #include "io/mesh_io.h"
 #include "landmarks/facerig48.h"
 
@@ -72,18 +73,8 @@ SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, co
     } else {
       j["landmarks_repaired_from_neutral"] = repaired;
     }
-    if (c.head) {  // the head's motion from the neutral, the skull's skin with the face (align/head_motion.h)
-      const auto& T = c.head->T;
-      j["head_motion"] = {{"rotation_deg", T.rotation_degrees()},
-                          {"rotation", {{T.R(0, 0), T.R(0, 1), T.R(0, 2)}, {T.R(1, 0), T.R(1, 1), T.R(1, 2)},
-                                        {T.R(2, 0), T.R(2, 1), T.R(2, 2)}}},
-                          {"translation", {T.t[0], T.t[1], T.t[2]}},
-                          {"skull_points", c.head->skull_points},
-                          {"skull_rms", c.head->skull_rms},
-                          {"stable_region_rms", c.head->face_rms},
-                          {"iterations", c.head->iterations},
-                          {"ms", c.head->ms}};
-    }
+    // The head's motion from the neutral, the skull's skin with the face (align/head_motion.h).
+    if (c.head) j["head_motion"] = rig::head_motion_report(*c.head);
     j["time_ms"]["read"] = c.read_ms;
     j["time_ms"]["write"] = write_ms;
     run.report["captures"][c.name] = j;

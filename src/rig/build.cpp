@@ -11,7 +11,6 @@
 #include <optional>
 #include <spdlog/spdlog.h>
 #include "core/error.h"
-#include "landmarks/facerig48.h"
 
 namespace facerig::rig {
 
@@ -74,6 +73,18 @@ std::optional<std::vector<correspond::CaptureResult>> registered_captures(const 
 }
 }  // namespace
 
+nlohmann::ordered_json head_motion_report(const align::HeadMotion& m) {
+  const Eigen::Matrix3d& R = m.T.R;
+  return {{"rotation_deg", m.T.rotation_degrees()},
+          {"translation", {m.T.t[0], m.T.t[1], m.T.t[2]}},
+          {"rotation", {{R(0, 0), R(0, 1), R(0, 2)}, {R(1, 0), R(1, 1), R(1, 2)}, {R(2, 0), R(2, 1), R(2, 2)}}},
+          {"stable_region_rms", m.face_rms},
+          {"skull_points", m.skull_points},
+          {"skull_rms", m.skull_rms},
+          {"iterations", m.iterations},
+          {"ms", m.ms}};
+}
+
 BuildResult build_rig(const io::Subject& s, const BuildOptions& o, const std::function<void(int, int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   auto registered = registered_captures(s, o, progress);
@@ -96,8 +107,7 @@ BuildResult rig_from_correspondence(const io::Subject& s, const std::vector<corr
   b.rig.neutral = neutral.result.mesh;
   b.rig.neutral.units = s.units;
   const Eigen::MatrixXd& P0 = b.rig.neutral.V;
-  const Eigen::VectorXd prior = stable_region_weights(P0);
-  const double h = landmarks::face_size(landmarks::template_landmarks(P0));
+  const align::HeadReference face_alone = align::face_reference(P0);  // captures without a head motion of their own
   b.report["subject"] = s.name;
   b.report["units"] = s.units;
   nlohmann::json sources = nlohmann::json::object();
@@ -115,27 +125,13 @@ BuildResult rig_from_correspondence(const io::Subject& s, const std::vector<corr
     // T maps the neutral onto the expression; its inverse brings the expression home. Where the
     // correspondence estimated it with the skull's skin (align/head_motion.h) that estimate is
     // used; otherwise the face's stable region, robustly.
-    align::HeadMotion fit;
-    if (c.head) {
-      fit = *c.head;
-    } else {
-      const auto face = align::robust_procrustes(P0, c.result.mesh.V, prior, 0.002 * h);
-      fit.T = face.T;
-      fit.face_rms = face.inlier_rms;
-    }
+    const align::HeadMotion fit = c.head ? *c.head : align::stable_region_motion(face_alone, c.result.mesh.V);
     b.motion[c.name] = fit.T;
     const align::RigidTransform home = fit.T.inverse();
     const Eigen::MatrixXd D = home.apply(c.result.mesh.V) - P0;
     b.rig.shapes.push_back({c.name, D});
     const Eigen::VectorXd len = D.rowwise().norm();
-    // T maps neutral points to expression points: x_k = R x_0 + t (the head's motion).
-    const Eigen::Matrix3d& R = fit.T.R;
-    j["motion_removed"] = {{"rotation_deg", fit.T.rotation_degrees()},
-                           {"translation", {fit.T.t[0], fit.T.t[1], fit.T.t[2]}},
-                           {"rotation", {{R(0, 0), R(0, 1), R(0, 2)}, {R(1, 0), R(1, 1), R(1, 2)}, {R(2, 0), R(2, 1), R(2, 2)}}},
-                           {"stable_region_rms", fit.face_rms},
-                           {"skull_points", fit.skull_points},
-                           {"skull_rms", fit.skull_rms}};
+    j["motion_removed"] = head_motion_report(fit);
     j["displacement"] = {{"mean", len.mean()}, {"max", len.maxCoeff()}};
     b.report["captures"][c.name] = j;
   }

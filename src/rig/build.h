@@ -6,6 +6,7 @@
 #include <string>
 #include <nlohmann/json.hpp>
 
+#include "align/head_motion.h"
 #include "align/rigid.h"
 #include "align/stable_region.h"
 #include "correspond/correspond.h"
@@ -31,12 +32,18 @@ struct BuildResult {
 /// The weights rigid alignment gives the vertices expressions move least (align/stable_region.h).
 using align::stable_region_weights;
 
+/// A head motion as the reports give it (`motion_removed` in build's, `head_motion` in
+/// correspond --subject's): x_k = R x_0 + t, R as `rotation` (3 by 3) and its angle, the stable
+/// region's RMS, the skull points matched and their RMS (0: the face alone), rounds and time.
+nlohmann::ordered_json head_motion_report(const align::HeadMotion& motion);
+
 /// Corresponds every capture, then rig_from_correspondence.
 BuildResult build_rig(const io::Subject& subject, const BuildOptions& options = {},
                       const std::function<void(int, int)>& progress = {});
 
 /// The rig from captures already in correspondence (neutral first): each expression aligned
-/// to the neutral by robust weighted Procrustes on the stable region, M^k = T^-1(P_k) - P_0
+/// to the neutral by its head motion (CaptureResult::head, else the stable region's robust
+/// Procrustes: align/head_motion.h), M^k = T^-1(P_k) - P_0
 /// stored under the capture's name.
 BuildResult rig_from_correspondence(const io::Subject& subject, const std::vector<correspond::CaptureResult>& captures,
                                     const BuildOptions& options = {});

@@ -8,7 +8,6 @@
 
 #include "align/head_motion.h"
 #include "align/rigid.h"
-#include "align/stable_region.h"
 #include "core/files.h"
 #include "core/error.h"
 #include "correspond/correspond.h"
@@ -130,6 +129,7 @@ TEST(HeadMotion, AScanOfTheFaceAloneLeavesTheStableRegionToDecide) {
   const geometry::MeshQuery q(T.apply(P0), face_scan.F);
   const align::HeadMotion m = align::head_motion(ref, Pk, q);
   EXPECT_LT(apart_mm(m.T, T, P0), 1e-6);
+  EXPECT_EQ((m.T.R - align::stable_region_motion(align::face_reference(P0), Pk).T.R).norm(), 0.0);
   EXPECT_EQ(m.skull_points, 0);
   // A capture in another topology is refused with the counts.
   EXPECT_THROW(align::head_motion(ref, Pk.topRows(100), q), Error);
@@ -143,7 +143,7 @@ TEST(HeadMotion, TheSampleSubjectsHeadMotionComesCloserToTheTruthWithTheSidesOfI
   const auto truth = nlohmann::json::parse(read_file(test::sample_subject() / "gt/truth.json"));
   const auto captures = correspond::correspond_subject(s, {}, false, {}, false);
   const Eigen::MatrixXd& P0 = captures.front().result.mesh.V;
-  const double h = landmarks::face_size(landmarks::template_landmarks(P0));
+  const align::HeadReference face_only = align::face_reference(P0);
   double with_skull = 0, face_alone = 0;
   int n = 0;
   for (const auto& c : captures) {
@@ -156,9 +156,8 @@ TEST(HeadMotion, TheSampleSubjectsHeadMotionComesCloserToTheTruthWithTheSidesOfI
       gt.t[i] = m["translation"][i].get<double>();
       for (int j = 0; j < 3; ++j) gt.R(i, j) = m["rotation"][i][j].get<double>();
     }
-    const auto face = align::robust_procrustes(P0, c.result.mesh.V, align::stable_region_weights(P0), 0.002 * h);
     with_skull += apart_mm(c.head->T, gt, P0);
-    face_alone += apart_mm(face.T, gt, P0);
+    face_alone += apart_mm(align::stable_region_motion(face_only, c.result.mesh.V).T, gt, P0);
     ++n;
   }
   with_skull /= n, face_alone /= n;
