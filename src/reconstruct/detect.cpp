@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string_view>
 #include <unordered_map>
 
@@ -603,7 +604,7 @@ double shape_spread(const ScanView& view, const Eigen::Vector3d& p, double radiu
 // scan lies around the point, times how firmly the scan's shape there pins it: shape_spread
 // within 0.06 h, full at 0.1); the model's iBUG-68 points snapped the same way.
 void place_points(DetectResult& r, const geometry::MeshQuery& surface, const ScanView& view, const Mesh& mean,
-                  const ModelReference& ref) {
+                  const ModelReference& ref, const Eigen::MatrixXd& identity) {
   const align::RigidTransform& T = r.pose;
   const double h_model = ref.h;
   const double h = h_model * T.scale;  // the face size on the scan
@@ -644,13 +645,44 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Sca
   for (int i = 0; i < landmarks::ibug::kCount; ++i)
     if (ref.layout[std::size_t(i)])
       r.ibug68.row(i) = snap(ref.layout[std::size_t(i)]->on(r.fitted.V, r.fitted.F).transpose()).transpose();
+  // Where each point lies on the fitted face. An iBUG point is the model's own vertex, the same
+  // skin on every face; a constructed point (temples, forehead, eyelids, cheeks, mentolabial:
+  // landmarks-48.md's frontal rays from guides among the iBUG points) moves with the face's
+  // proportions, and template vertex k is where the rule fell on the model's mean only. So the
+  // rule is applied to the fitted identity (its expression left out: the point stays on the
+  // neutral's skin as the face moves, as the convention asks) and read off the fitted face at
+  // the same place. Where the ray misses the model (its forehead ends below the guide), the
+  // template vertex stands: the closest point of a mesh that ends is its edge. Measured on the
+  // sim-dev scans with the model that made the person (docs/landmarks-detect.md): sfm-s001
+  // 1.39-2.24 -> 0.78-1.84 mm mean, ict-s001 0.86-1.30 -> 0.70-1.12.
+  std::array<std::optional<geometry::SurfacePoint>, landmarks::kCount> built;
+  {
+    const geometry::MeshQuery id_query(identity, r.fitted.F);
+    landmarks::Ibug68 ib;
+    for (int i = 0; i < landmarks::ibug::kCount; ++i)
+      if (ref.layout[std::size_t(i)]) ib.points[std::size_t(i)] = ref.layout[std::size_t(i)]->on(identity, r.fitted.F).transpose();
+    const landmarks::Conversion conv = landmarks::landmarks_from_ibug68(ib, id_query, "the fitted face");
+    for (int k = 0; k < landmarks::kCount; ++k)
+      if (conv.how[std::size_t(k)] == landmarks::Construction::ray)
+        built[std::size_t(k)] = id_query.closest_point(conv.landmarks.P.row(k).transpose());
+  }
   for (int k = 0; k < landmarks::kCount; ++k) {
     double ss = 0;
     int n = 0, missing = 0;
+    // The point on the fitted face, and its nearest vertex (the centre of its neighbourhood).
+    Eigen::Vector3d on_fit = r.fitted.V.row(k).transpose();
+    int centre = k;
+    if (const auto& b = built[std::size_t(k)]) {
+      on_fit = Eigen::Vector3d::Zero();
+      for (int c = 0; c < 3; ++c) on_fit += b->bary[c] * r.fitted.V.row(r.fitted.F(b->face, c)).transpose();
+      Eigen::Index c = 0;
+      b->bary.maxCoeff(&c);
+      centre = r.fitted.F(b->face, int(c));
+    }
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();
     int n_off = 0;
     for (Eigen::Index v = 0; v < mean.V.rows(); ++v) {
-      const double dist = (mean.V.row(v) - mean.V.row(k)).norm();
+      const double dist = (mean.V.row(v) - mean.V.row(centre)).norm();
       if (dist > 0.08 * h_model) continue;
       const auto q = surface.closest_point(r.fitted.V.row(v).transpose(), 0.05 * h);
       if (!q) {
@@ -664,7 +696,7 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Sca
         ++n_off;
       }
     }
-    const Eigen::Vector3d p = r.fitted.V.row(k).transpose() + (n_off ? Eigen::Vector3d(offset / n_off) : Eigen::Vector3d::Zero());
+    const Eigen::Vector3d p = on_fit + (n_off ? Eigen::Vector3d(offset / n_off) : Eigen::Vector3d::Zero());
     const Eigen::Vector3d snapped = snap(p, side_of(k));
     r.landmarks.P.row(k) = snapped.transpose();
     const double rms = n ? std::sqrt(ss / n) : 0.05 * h;
@@ -744,7 +776,9 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   r.fitted.V = st.T.apply(X);
   r.fitted.F = mean.F;
   r.fitted.units = scan.units;
-  place_points(r, surface, view, mean, ref);
+  Eigen::MatrixXd X_id = mean.V;  // the fitted identity, its expression left out
+  for (int j = 0; j < K_id; ++j) X_id += st.c[j] * *modes[std::size_t(j)];
+  place_points(r, surface, view, mean, ref, st.T.apply(X_id));
   r.ms = since();
   return r;
 }

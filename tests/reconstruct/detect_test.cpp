@@ -17,6 +17,8 @@
 #include "reconstruct/detect_texture.h"
 #include "reconstruct/detect_verdict.h"
 #include "reconstruct/model.h"
+#include "reconstruct/ibug_layout.h"
+#include "landmarks/ibug68.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -90,6 +92,41 @@ TEST(DetectLandmarks, FindsTheFortyEightPointsOnANewPersonsScan) {
   auto conf_of = [&](const char* n) { return r.confidence[std::size_t(landmarks::index_of(n))]; };
   for (const char* pinned : {"nose_tip", "eye_inner_r", "eye_inner_l"})
     for (const char* flat : {"cheek_l", "cheek_r", "forehead_c"}) EXPECT_GT(conf_of(pinned), conf_of(flat)) << pinned << " " << flat;
+}
+
+// A constructed point (landmarks-48.md: a frontal ray from a guide among the iBUG points) moves
+// with the face's proportions, so it is found by the rule on the fitted face, not at the model's
+// template vertex (where the rule fell on its mean). A face whose upper half is 15 % taller than
+// another's, and a model of the two: on the taller one the forehead's guides lie 0.33 h above
+// the brows, not 0.33 h stretched, about 5 mm below where its vertices went.
+TEST(DetectLandmarks, ConstructedPointsFollowTheRuleOnTheFittedFace) {
+  const Mesh& a = test::sample_rig(1).neutral;
+  landmarks::Landmarks la;
+  la.P = a.V.topRows(landmarks::kCount);
+  const Eigen::Matrix3d axes = landmarks::face_axes(la);  // rows: left, up, out
+  const Eigen::RowVector3d bridge = la[landmarks::index_of("nose_bridge")];
+  Mesh tall = a;
+  for (Eigen::Index i = 0; i < tall.V.rows(); ++i) {
+    const double up = (a.V.row(i) - bridge).dot(axes.row(1));
+    if (up > 0) tall.V.row(i) += 0.15 * up * axes.row(1);
+  }
+  reconstruct::FaceModel model = reconstruct::model_from_faces({a, tall}, {"a", "tall"});
+  const geometry::MeshQuery q(tall.V, tall.F);
+  // The truth: the rule applied to the tall face's own iBUG points.
+  landmarks::Ibug68 ib;
+  const auto& layout = reconstruct::template_ibug68();
+  for (int i = 0; i < landmarks::ibug::kCount; ++i)
+    if (layout[std::size_t(i)]) ib.points[std::size_t(i)] = layout[std::size_t(i)]->on(tall.V, tall.F).transpose();
+  const landmarks::Landmarks truth = landmarks::landmarks_from_ibug68(ib, q, "tall").landmarks;
+  const auto r = reconstruct::detect_landmarks(tall, q, model, {}, "tall");
+  for (const char* name : {"forehead_l", "forehead_c", "forehead_r"}) {
+    const int k = landmarks::index_of(name);
+    const double by_rule = (r.landmarks.P.row(k) - truth.P.row(k)).norm();
+    const double at_vertex = (tall.V.row(k) - truth.P.row(k)).norm();
+    std::printf("%s: %.2f mm from the rule's point, the template vertex %.2f\n", name, by_rule, at_vertex);
+    EXPECT_GT(at_vertex, 3.0) << name << ": the stretch should move the rule's point off the vertex";
+    EXPECT_LT(by_rule, 0.5) << name;
+  }
 }
 
 TEST(DetectLandmarks, ATurnedScanWithAHoleStillGivesThePoints) {
