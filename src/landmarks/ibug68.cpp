@@ -141,12 +141,13 @@ Conversion landmarks_from_ibug68(const Ibug68& ibug, const geometry::MeshQuery& 
   const Eigen::Vector3d y = axes.row(1).transpose(), z = axes.row(2).transpose();
 
   Conversion out;
+  out.out = z, out.h = h;
   const auto& rs = rules();
   for (std::size_t i = 0; i < rs.size(); ++i) {
     const Rule& r = rs[i];
     const int idx = index_of(r.name);
     if (!r.constructed) {
-      out.landmarks.P.row(idx) = P(r.ibug[0]).transpose();
+      out.landmarks.P.row(idx) = out.guide.P.row(idx) = P(r.ibug[0]).transpose();
       out.how[idx] = Construction::given;
       continue;
     }
@@ -154,6 +155,7 @@ Conversion landmarks_from_ibug68(const Ibug68& ibug, const geometry::MeshQuery& 
     for (int n : r.ibug) G += P(n);
     G /= double(r.ibug.size());
     G += r.up * h * y;
+    out.guide.P.row(idx) = G.transpose();
     const auto hit = scan.first_hit(G + 2 * h * z, -z, 0, 4 * h);
     if (hit) {
       out.landmarks.P.row(idx) = hit->point.transpose();

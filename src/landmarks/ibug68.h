@@ -46,6 +46,9 @@ enum class Construction { given, ray, closest };
 struct Conversion {
   Landmarks landmarks;
   std::array<Construction, kCount> how{};
+  Landmarks guide;                   // G of each constructed point (the given ones: the point itself)
+  Eigen::Vector3d out = Eigen::Vector3d::UnitZ();  // z, the rays' opposite direction (out of the face)
+  double h = 0;                      // |N - C|, the face size the guides are measured in
 };
 
 /// The 48 landmarks: iBUG points taken as given, constructed points by a frontal ray

@@ -650,21 +650,30 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Sca
   // landmarks-48.md's frontal rays from guides among the iBUG points) moves with the face's
   // proportions, and template vertex k is where the rule fell on the model's mean only. So the
   // rule is applied to the fitted identity (its expression left out: the point stays on the
-  // neutral's skin as the face moves, as the convention asks) and read off the fitted face at
-  // the same place. Where the ray misses the model (its forehead ends below the guide), the
-  // template vertex stands: the closest point of a mesh that ends is its edge. Measured on the
-  // sim-dev scans with the model that made the person (docs/landmarks-detect.md): sfm-s001
-  // 1.39-2.24 -> 0.78-1.84 mm mean, ict-s001 0.86-1.30 -> 0.70-1.12.
+  // neutral's skin as the face moves, as the convention asks) and the point read off the fitted
+  // face at the same place. Where the ray misses the model (its forehead and temples end inside
+  // the guides: ICT's on a tall forehead), it is cast onto the scan, which goes on beyond the
+  // model's edge, and moved by the model's expression at the template vertex. Measured on the
+  // sim-dev scans with the model that made the person (docs/landmarks-detect.md): 1.14 -> 1.07
+  // mm mean over 28 scans against the template vertices alone; sfm-s001 1.39-2.24 -> 0.74-1.76,
+  // ict-s003's worst points 6.6-9.4 -> 2.2-3.4 mm.
   std::array<std::optional<geometry::SurfacePoint>, landmarks::kCount> built;
+  std::array<std::optional<Eigen::Vector3d>, landmarks::kCount> on_scan;
   {
     const geometry::MeshQuery id_query(identity, r.fitted.F);
     landmarks::Ibug68 ib;
     for (int i = 0; i < landmarks::ibug::kCount; ++i)
       if (ref.layout[std::size_t(i)]) ib.points[std::size_t(i)] = ref.layout[std::size_t(i)]->on(identity, r.fitted.F).transpose();
     const landmarks::Conversion conv = landmarks::landmarks_from_ibug68(ib, id_query, "the fitted face");
-    for (int k = 0; k < landmarks::kCount; ++k)
-      if (conv.how[std::size_t(k)] == landmarks::Construction::ray)
+    for (int k = 0; k < landmarks::kCount; ++k) {
+      if (conv.how[std::size_t(k)] == landmarks::Construction::ray) {
         built[std::size_t(k)] = id_query.closest_point(conv.landmarks.P.row(k).transpose());
+      } else if (conv.how[std::size_t(k)] == landmarks::Construction::closest) {
+        const Eigen::Vector3d G = conv.guide.P.row(k).transpose();
+        if (const auto hit = surface.first_hit(G + 2 * conv.h * conv.out, -conv.out, 0, 4 * conv.h))
+          on_scan[std::size_t(k)] = hit->point + (r.fitted.V.row(k) - identity.row(k)).transpose();
+      }
+    }
   }
   for (int k = 0; k < landmarks::kCount; ++k) {
     double ss = 0;
@@ -696,7 +705,8 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Sca
         ++n_off;
       }
     }
-    const Eigen::Vector3d p = on_fit + (n_off ? Eigen::Vector3d(offset / n_off) : Eigen::Vector3d::Zero());
+    const Eigen::Vector3d p = on_scan[std::size_t(k)] ? *on_scan[std::size_t(k)]
+                              : Eigen::Vector3d(on_fit + (n_off ? Eigen::Vector3d(offset / n_off) : Eigen::Vector3d::Zero()));
     const Eigen::Vector3d snapped = snap(p, side_of(k));
     r.landmarks.P.row(k) = snapped.transpose();
     const double rms = n ? std::sqrt(ss / n) : 0.05 * h;
