@@ -252,6 +252,7 @@ struct FitSettings {
   double sigma_mm = 2;     // scan noise against the prior
   double h_model = 100;    // the model's face size (nose bridge to chin, model units)
   double scale_sigma = 0.1;  // the scale's prior (log), around st.unit
+  double expression_l1 = 1;  // the Laplace prior on the expression weights (against the N(0, 1) prior's unit)
 };
 void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int iterations, std::size_t scan_stride,
                const FitSettings& fs) {
@@ -350,6 +351,11 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
     H.topLeftCorner<7, 7>() += w_point * Hp;
     g.head<7>() += w_point * gp;
     for (int j = 0; j < K; ++j) H(7 + j, 7 + j) += 1, g[7 + j] += st.c[j];
+    // A face makes few expressions at once: a Laplace prior on the (non-negative) expression
+    // weights, fs.expression_l1 * sum c_j, keeps the fit from explaining a surprise by eye
+    // gaze, a rolled lip and a stretched mouth together (sim-dev ict-s002 surprise: eyeLookOut_L
+    // 1.31, mouthRollLower 1.30 where the truth has jawOpen 0.49). Measured in landmarks-detect.md.
+    for (int j = sm.first_expression; j < K; ++j) g[7 + j] += fs.expression_l1;
     // The scan's units say how big a face is: the size of the mean face within a prior of
     // 10 % (the modes carry a person's own size; 30 % around a size searched for), so a bad
     // start cannot shrink the face into a patch of the scan.
@@ -760,7 +766,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
 
   std::vector<FitState> candidates = distinct_candidates(starts, order, ref, o.candidates);
   const double scale_sigma = o.estimate_scale ? 0.3 : 0.1;  // a size searched for on a grid is known more loosely
-  const FitSettings settings{o.sigma_mm, ref.h, scale_sigma};
+  const FitSettings settings{o.sigma_mm, ref.h, scale_sigma, o.expression_l1};
   tbb::parallel_for(std::size_t(0), candidates.size(), [&](std::size_t i) {
     fit_joint(candidates[i], view, coarse_sm, o.candidate_iterations, 4, settings);
   });

@@ -21,6 +21,7 @@ struct DetectOptions {
   int finalists = 2;        // the best candidates fitted to the end
   int max_modes = -1;       // shape modes used (-1: all)
   double sigma_mm = 2.0;    // scan-to-model noise against the model's prior (larger: closer to the mean)
+  double expression_l1 = 1.0;  // a Laplace prior on the expression weights, so few act at once (0: none)
   int sample_step = 3;      // every n-th template vertex drives the fit
   bool estimate_scale = false;  // the scan's units are unknown: its size is searched for too
 };
