@@ -129,6 +129,44 @@ TEST(DetectLandmarks, ConstructedPointsFollowTheRuleOnTheFittedFace) {
   }
 }
 
+// Where the rule's ray misses the model (a model whose forehead ends below the forehead's
+// guides, as ICT's does on a tall forehead), the scan, which goes on, is where the rule falls.
+TEST(DetectLandmarks, AConstructedPointBeyondTheModelsEdgeFallsOnTheScan) {
+  const Mesh& a = test::sample_rig(1).neutral;
+  landmarks::Landmarks la;
+  la.P = a.V.topRows(landmarks::kCount);
+  const Eigen::Matrix3d axes = landmarks::face_axes(la);  // rows: left, up, out
+  const Eigen::RowVector3d brow = la[landmarks::index_of("brow_mid_l")];
+  const double h = landmarks::face_size(la);
+  Mesh tall = a;
+  const Eigen::RowVector3d bridge = la[landmarks::index_of("nose_bridge")];
+  for (Eigen::Index i = 0; i < tall.V.rows(); ++i) {
+    const double up = (a.V.row(i) - bridge).dot(axes.row(1));
+    if (up > 0) tall.V.row(i) += 0.15 * up * axes.row(1);
+  }
+  // The model's two faces lose their forehead above 0.15 h over the brows: folded a metre back,
+  // out of every ray's and match's reach.
+  auto cut = [&](Mesh m) {
+    for (Eigen::Index i = 0; i < m.V.rows(); ++i)
+      if ((a.V.row(i) - brow).dot(axes.row(1)) > 0.15 * h) m.V.row(i) -= 1000 * axes.row(2);
+    return m;
+  };
+  const reconstruct::FaceModel model = reconstruct::model_from_faces({cut(a), cut(tall)}, {"a", "tall"});
+  const geometry::MeshQuery q(tall.V, tall.F);
+  landmarks::Ibug68 ib;
+  const auto& layout = reconstruct::template_ibug68();
+  for (int i = 0; i < landmarks::ibug::kCount; ++i)
+    if (layout[std::size_t(i)]) ib.points[std::size_t(i)] = layout[std::size_t(i)]->on(tall.V, tall.F).transpose();
+  const landmarks::Landmarks truth = landmarks::landmarks_from_ibug68(ib, q, "tall").landmarks;
+  const auto r = reconstruct::detect_landmarks(tall, q, model, {}, "tall");
+  for (const char* name : {"forehead_l", "forehead_c", "forehead_r"}) {
+    const int k = landmarks::index_of(name);
+    const double by_rule = (r.landmarks.P.row(k) - truth.P.row(k)).norm();
+    std::printf("%s beyond the model's edge: %.2f mm from the rule's point on the scan\n", name, by_rule);
+    EXPECT_LT(by_rule, 0.5) << name;
+  }
+}
+
 TEST(DetectLandmarks, ATurnedScanWithAHoleStillGivesThePoints) {
   Scan s = person4();
   // Turned 30 degrees about the vertical and 10 about the horizontal, around the face.
