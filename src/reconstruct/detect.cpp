@@ -674,10 +674,12 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Sca
     for (int k = 0; k < landmarks::kCount; ++k) {
       if (conv.how[std::size_t(k)] == landmarks::Construction::ray) {
         built[std::size_t(k)] = id_query.closest_point(conv.landmarks.P.row(k).transpose());
+        if (built[std::size_t(k)]) r.found[std::size_t(k)] = DetectResult::Found::rule_on_fitted_face;
       } else if (conv.how[std::size_t(k)] == landmarks::Construction::closest) {
         const Eigen::Vector3d G = conv.guide.P.row(k).transpose();
         if (const auto hit = surface.first_hit(G + 2 * conv.h * conv.out, -conv.out, 0, 4 * conv.h))
-          on_scan[std::size_t(k)] = hit->point + (r.fitted.V.row(k) - identity.row(k)).transpose();
+          on_scan[std::size_t(k)] = hit->point + (r.fitted.V.row(k) - identity.row(k)).transpose(),
+          r.found[std::size_t(k)] = DetectResult::Found::rule_on_scan;
       }
     }
   }
@@ -723,6 +725,14 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Sca
 }
 
 }  // namespace
+
+const char* found_name(DetectResult::Found found) {
+  switch (found) {
+    case DetectResult::Found::rule_on_fitted_face: return "rule on the fitted face";
+    case DetectResult::Found::rule_on_scan: return "rule on the scan";
+    default: return "model vertex";
+  }
+}
 
 // The phases, each a function above: the scan's edges and normals (ScanView), its principal
 // axes, the sampled model, the coarse starts and their rigid search, the distinct candidates'

@@ -30,6 +30,11 @@ struct DetectResult {
   landmarks::Landmarks landmarks;          // on the scan, its units
   std::array<double, landmarks::kCount> confidence{};  // 0..1: how well the model fits the scan around each point
   std::array<double, landmarks::kCount> local_rms{};   // ... as the RMS scan distance there (scan units)
+  /// Where each point was read: the model's own vertex (iBUG points, and constructed ones where
+  /// no rule could be applied), landmarks-48.md's rule on the fitted face, or the rule on the
+  /// scan (where the rule's ray missed the model).
+  enum class Found { model_vertex, rule_on_fitted_face, rule_on_scan };
+  std::array<Found, landmarks::kCount> found{};
   align::RigidTransform pose;              // model (mm) -> scan: scale, rotation, translation
   Eigen::VectorXd coefficients;
   Mesh fitted;                             // the fitted model on the scan (template topology)
@@ -45,6 +50,9 @@ struct DetectResult {
   // search, the candidates' short fits, the final fits (the points take the rest).
   std::array<double, 4> ms_phase{};
 };
+
+/// "model vertex", "rule on the fitted face", "rule on the scan" (the reports' words).
+const char* found_name(DetectResult::Found found);
 
 /// `scan` passed validate_mesh (its `units`, "" taken as mm, say how big the face should be,
 /// unless options.estimate_scale); `surface` is its query. Runs its searches in parallel (TBB).

@@ -251,6 +251,11 @@ TEST(DetectLandmarks, CliWritesALandmarkFileWithConfidencesAndRefusesWhatItCanno
   EXPECT_NE(r.output.find("landmarks detect: not sure, check "), std::string::npos) << r.output;
   const auto lm = landmarks::read_landmarks(dir / "lm.json");
   EXPECT_LT(errors(lm, person4().truth).first, 2.5);
+  // The report says where each point was read: an iBUG point at the model's vertex, a
+  // constructed one by the rule on the fitted face.
+  const auto report = nlohmann::json::parse(read_file(dir / "r.json"));
+  EXPECT_EQ(report["points"]["nose_tip"]["found"], "model vertex");
+  EXPECT_EQ(report["points"]["cheek_r"]["found"], "rule on the fitted face");
   r = test::run_cli("landmarks check '" + (dir / "lm.json").string() + "' '" + scan.string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   // --use-texture on a textured scan reports what it moved; on a scan without a texture it is refused.

@@ -113,7 +113,9 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
     j["pose"] = {{"scale", r.pose.scale}, {"rotation_degrees", r.pose.rotation_degrees()}, {"t", {r.pose.t.x(), r.pose.t.y(), r.pose.t.z()}}};
     j["coefficients"] = std::vector<double>(r.coefficients.data(), r.coefficients.data() + r.coefficients.size());
     for (int k = 0; k < landmarks::kCount; ++k)
-      j["points"][std::string(landmarks::names()[std::size_t(k)])] = {{"confidence", r.confidence[std::size_t(k)]}, {"local_rms", r.local_rms[std::size_t(k)]}};
+      j["points"][std::string(landmarks::names()[std::size_t(k)])] = {
+          {"confidence", r.confidence[std::size_t(k)]}, {"local_rms", r.local_rms[std::size_t(k)]},
+          {"found", reconstruct::found_name(r.found[std::size_t(k)])}};
     if (a.use_texture) j["texture"] = texture_report;
     j["face_size"] = r.face_size;
     j["verdict"] = verdict_json(verdict);
