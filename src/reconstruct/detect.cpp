@@ -663,7 +663,7 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Sca
   // sim-dev scans with the model that made the person (docs/landmarks-detect.md): 1.14 -> 1.07
   // mm mean over 28 scans against the template vertices alone; sfm-s001 1.39-2.24 -> 0.74-1.76,
   // ict-s003's worst points 6.6-9.4 -> 2.2-3.4 mm.
-  std::array<std::optional<geometry::SurfacePoint>, landmarks::kCount> built;
+  std::array<std::optional<TemplatePoint>, landmarks::kCount> built;
   std::array<std::optional<Eigen::Vector3d>, landmarks::kCount> on_scan;
   {
     const geometry::MeshQuery id_query(identity, r.fitted.F);
@@ -673,8 +673,10 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Sca
     const landmarks::Conversion conv = landmarks::landmarks_from_ibug68(ib, id_query, "the fitted face");
     for (int k = 0; k < landmarks::kCount; ++k) {
       if (conv.how[std::size_t(k)] == landmarks::Construction::ray) {
-        built[std::size_t(k)] = id_query.closest_point(conv.landmarks.P.row(k).transpose());
-        if (built[std::size_t(k)]) r.found[std::size_t(k)] = DetectResult::Found::rule_on_fitted_face;
+        if (const auto at = id_query.closest_point(conv.landmarks.P.row(k).transpose())) {
+          built[std::size_t(k)] = TemplatePoint{at->face, at->bary};
+          r.found[std::size_t(k)] = DetectResult::Found::rule_on_fitted_face;
+        }
       } else if (conv.how[std::size_t(k)] == landmarks::Construction::closest) {
         const Eigen::Vector3d G = conv.guide.P.row(k).transpose();
         if (const auto hit = surface.first_hit(G + 2 * conv.h * conv.out, -conv.out, 0, 4 * conv.h))
@@ -690,8 +692,7 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Sca
     Eigen::Vector3d on_fit = r.fitted.V.row(k).transpose();
     int centre = k;
     if (const auto& b = built[std::size_t(k)]) {
-      on_fit = Eigen::Vector3d::Zero();
-      for (int c = 0; c < 3; ++c) on_fit += b->bary[c] * r.fitted.V.row(r.fitted.F(b->face, c)).transpose();
+      on_fit = b->on(r.fitted.V, r.fitted.F).transpose();
       Eigen::Index c = 0;
       b->bary.maxCoeff(&c);
       centre = r.fitted.F(b->face, int(c));
@@ -795,15 +796,15 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   const FitState& st = *best;
   r.ms_phase[3] = since();
   r.fit_rms = st.rms;
-  Eigen::MatrixXd X = mean.V;
-  for (int j = 0; j < K; ++j) X += st.c[j] * *modes[std::size_t(j)];
+  Eigen::MatrixXd X_id = mean.V;  // the fitted identity, its expression left out (for the constructed points)
+  for (int j = 0; j < K_id; ++j) X_id += st.c[j] * *modes[std::size_t(j)];
+  Eigen::MatrixXd X = X_id;
+  for (int j = K_id; j < K; ++j) X += st.c[j] * *modes[std::size_t(j)];
   r.pose = st.T;
   r.coefficients = st.c;
   r.fitted.V = st.T.apply(X);
   r.fitted.F = mean.F;
   r.fitted.units = scan.units;
-  Eigen::MatrixXd X_id = mean.V;  // the fitted identity, its expression left out
-  for (int j = 0; j < K_id; ++j) X_id += st.c[j] * *modes[std::size_t(j)];
   place_points(r, surface, view, mean, ref, st.T.apply(X_id));
   r.ms = since();
   return r;
