@@ -94,35 +94,51 @@ TEST(DetectLandmarks, FindsTheFortyEightPointsOnANewPersonsScan) {
     for (const char* flat : {"cheek_l", "cheek_r", "forehead_c"}) EXPECT_GT(conf_of(pinned), conf_of(flat)) << pinned << " " << flat;
 }
 
-// A constructed point (landmarks-48.md: a frontal ray from a guide among the iBUG points) moves
-// with the face's proportions, so it is found by the rule on the fitted face, not at the model's
-// template vertex (where the rule fell on its mean). A face whose upper half is 15 % taller than
-// another's, and a model of the two: on the taller one the forehead's guides lie 0.33 h above
-// the brows, not 0.33 h stretched, about 5 mm below where its vertices went.
-TEST(DetectLandmarks, ConstructedPointsFollowTheRuleOnTheFittedFace) {
-  const Mesh& a = test::sample_rig(1).neutral;
-  landmarks::Landmarks la;
-  la.P = a.V.topRows(landmarks::kCount);
-  const Eigen::Matrix3d axes = landmarks::face_axes(la);  // rows: left, up, out
-  const Eigen::RowVector3d bridge = la[landmarks::index_of("nose_bridge")];
-  Mesh tall = a;
-  for (Eigen::Index i = 0; i < tall.V.rows(); ++i) {
-    const double up = (a.V.row(i) - bridge).dot(axes.row(1));
-    if (up > 0) tall.V.row(i) += 0.15 * up * axes.row(1);
+namespace {
+
+// Sample person 1's neutral with its upper half (above the nose bridge) 15 % taller, and the
+// facerig-48 points the rule gives on it (its iBUG points from the template's layout).
+struct TallFace {
+  Mesh a, tall;
+  Eigen::Matrix3d axes;  // rows: left, up, out (a's)
+  landmarks::Landmarks a_landmarks, truth;
+};
+TallFace tall_face() {
+  TallFace t;
+  t.a = test::sample_rig(1).neutral;
+  t.a_landmarks.P = t.a.V.topRows(landmarks::kCount);
+  t.axes = landmarks::face_axes(t.a_landmarks);
+  const Eigen::RowVector3d bridge = t.a_landmarks[landmarks::index_of("nose_bridge")];
+  t.tall = t.a;
+  for (Eigen::Index i = 0; i < t.tall.V.rows(); ++i) {
+    const double up = (t.a.V.row(i) - bridge).dot(t.axes.row(1));
+    if (up > 0) t.tall.V.row(i) += 0.15 * up * t.axes.row(1);
   }
-  reconstruct::FaceModel model = reconstruct::model_from_faces({a, tall}, {"a", "tall"});
-  const geometry::MeshQuery q(tall.V, tall.F);
-  // The truth: the rule applied to the tall face's own iBUG points.
+  const geometry::MeshQuery q(t.tall.V, t.tall.F);
   landmarks::Ibug68 ib;
   const auto& layout = reconstruct::template_ibug68();
   for (int i = 0; i < landmarks::ibug::kCount; ++i)
-    if (layout[std::size_t(i)]) ib.points[std::size_t(i)] = layout[std::size_t(i)]->on(tall.V, tall.F).transpose();
-  const landmarks::Landmarks truth = landmarks::landmarks_from_ibug68(ib, q, "tall").landmarks;
-  const auto r = reconstruct::detect_landmarks(tall, q, model, {}, "tall");
+    if (layout[std::size_t(i)]) ib.points[std::size_t(i)] = layout[std::size_t(i)]->on(t.tall.V, t.tall.F).transpose();
+  t.truth = landmarks::landmarks_from_ibug68(ib, q, "tall").landmarks;
+  return t;
+}
+
+}  // namespace
+
+// A constructed point (landmarks-48.md: a frontal ray from a guide among the iBUG points) moves
+// with the face's proportions, so it is found by the rule on the fitted face, not at the model's
+// template vertex (where the rule fell on its mean). On the tall face, and a model of it and
+// the face it was made from, the forehead's guides lie 0.33 h above the brows, not 0.33 h
+// stretched: several mm below where its vertices went.
+TEST(DetectLandmarks, ConstructedPointsFollowTheRuleOnTheFittedFace) {
+  const TallFace t = tall_face();
+  const reconstruct::FaceModel model = reconstruct::model_from_faces({t.a, t.tall}, {"a", "tall"});
+  const geometry::MeshQuery q(t.tall.V, t.tall.F);
+  const auto r = reconstruct::detect_landmarks(t.tall, q, model, {}, "tall");
   for (const char* name : {"forehead_l", "forehead_c", "forehead_r"}) {
     const int k = landmarks::index_of(name);
-    const double by_rule = (r.landmarks.P.row(k) - truth.P.row(k)).norm();
-    const double at_vertex = (tall.V.row(k) - truth.P.row(k)).norm();
+    const double by_rule = (r.landmarks.P.row(k) - t.truth.P.row(k)).norm();
+    const double at_vertex = (t.tall.V.row(k) - t.truth.P.row(k)).norm();
     std::printf("%s: %.2f mm from the rule's point, the template vertex %.2f\n", name, by_rule, at_vertex);
     EXPECT_GT(at_vertex, 3.0) << name << ": the stretch should move the rule's point off the vertex";
     EXPECT_LT(by_rule, 0.5) << name;
@@ -132,36 +148,23 @@ TEST(DetectLandmarks, ConstructedPointsFollowTheRuleOnTheFittedFace) {
 // Where the rule's ray misses the model (a model whose forehead ends below the forehead's
 // guides, as ICT's does on a tall forehead), the scan, which goes on, is where the rule falls.
 TEST(DetectLandmarks, AConstructedPointBeyondTheModelsEdgeFallsOnTheScan) {
-  const Mesh& a = test::sample_rig(1).neutral;
-  landmarks::Landmarks la;
-  la.P = a.V.topRows(landmarks::kCount);
-  const Eigen::Matrix3d axes = landmarks::face_axes(la);  // rows: left, up, out
-  const Eigen::RowVector3d brow = la[landmarks::index_of("brow_mid_l")];
-  const double h = landmarks::face_size(la);
-  Mesh tall = a;
-  const Eigen::RowVector3d bridge = la[landmarks::index_of("nose_bridge")];
-  for (Eigen::Index i = 0; i < tall.V.rows(); ++i) {
-    const double up = (a.V.row(i) - bridge).dot(axes.row(1));
-    if (up > 0) tall.V.row(i) += 0.15 * up * axes.row(1);
-  }
+  const TallFace t = tall_face();
+  const Eigen::RowVector3d brow = t.a_landmarks[landmarks::index_of("brow_mid_l")];
+  const double h = landmarks::face_size(t.a_landmarks);
   // The model's two faces lose their forehead above 0.15 h over the brows: folded a metre back,
   // out of every ray's and match's reach.
   auto cut = [&](Mesh m) {
     for (Eigen::Index i = 0; i < m.V.rows(); ++i)
-      if ((a.V.row(i) - brow).dot(axes.row(1)) > 0.15 * h) m.V.row(i) -= 1000 * axes.row(2);
+      if ((t.a.V.row(i) - brow).dot(t.axes.row(1)) > 0.15 * h) m.V.row(i) -= 1000 * t.axes.row(2);
     return m;
   };
-  const reconstruct::FaceModel model = reconstruct::model_from_faces({cut(a), cut(tall)}, {"a", "tall"});
-  const geometry::MeshQuery q(tall.V, tall.F);
-  landmarks::Ibug68 ib;
-  const auto& layout = reconstruct::template_ibug68();
-  for (int i = 0; i < landmarks::ibug::kCount; ++i)
-    if (layout[std::size_t(i)]) ib.points[std::size_t(i)] = layout[std::size_t(i)]->on(tall.V, tall.F).transpose();
-  const landmarks::Landmarks truth = landmarks::landmarks_from_ibug68(ib, q, "tall").landmarks;
-  const auto r = reconstruct::detect_landmarks(tall, q, model, {}, "tall");
+  const reconstruct::FaceModel model = reconstruct::model_from_faces({cut(t.a), cut(t.tall)}, {"a", "tall"});
+  const geometry::MeshQuery q(t.tall.V, t.tall.F);
+  const auto r = reconstruct::detect_landmarks(t.tall, q, model, {}, "tall");
   for (const char* name : {"forehead_l", "forehead_c", "forehead_r"}) {
     const int k = landmarks::index_of(name);
-    const double by_rule = (r.landmarks.P.row(k) - truth.P.row(k)).norm();
+    EXPECT_EQ(r.found[std::size_t(k)], reconstruct::DetectResult::Found::rule_on_scan) << name;
+    const double by_rule = (r.landmarks.P.row(k) - t.truth.P.row(k)).norm();
     std::printf("%s beyond the model's edge: %.2f mm from the rule's point on the scan\n", name, by_rule);
     EXPECT_LT(by_rule, 0.5) << name;
   }
