@@ -660,7 +660,7 @@ void place_points(DetectResult& r, const geometry::MeshQuery& surface, const Sca
   // face at the same place. Where the ray misses the model (its forehead and temples end inside
   // the guides: ICT's on a tall forehead), it is cast onto the scan, which goes on beyond the
   // model's edge, and moved by the model's expression at the template vertex. Measured on the
-  // sim-dev scans with the model that made the person (docs/landmarks-detect.md): 1.14 -> 1.07
+  // sim-dev scans with the model that made the person (docs/landmarks-detect.md): 1.33 -> 1.07
   // mm mean over 28 scans against the template vertices alone; sfm-s001 1.39-2.24 -> 0.74-1.76,
   // ict-s003's worst points 6.6-9.4 -> 2.2-3.4 mm.
   std::array<std::optional<TemplatePoint>, landmarks::kCount> built;
