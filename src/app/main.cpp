@@ -219,6 +219,7 @@ int main(int argc, char** argv) {
   rc->add_option("--expression-sigma", rec.expression_sigma, "Prior on each expression weight (weights kept in 0..1)")->capture_default_str();
   rc->add_option("--robust", rec.robust, "Landmarks far off the fit lose weight (Cauchy, at this many times the measured noise; 0: off)")->capture_default_str();
   rc->add_option("--contour-sigma", rec.contour_sigma, "The jaw line's noise relative to the inner points'")->capture_default_str();
+  rc->add_option("--jaw-slide", rec.jaw_slide, "How much a jaw-line point's error along the outline counts against its error across it (0: it slides freely, 1: a fixed point)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   rc->add_option("--max-modes", rec.max_modes, "Fit only the first N modes (default: all)");
   rc->add_option("--texture-size", rec.texture_size, "Texture width and height in pixels")->capture_default_str();
   rc->add_option("--report", rec.report, "Write the fit (camera, pose, coefficients, reprojection error per landmark) as JSON");

@@ -167,6 +167,7 @@ struct ReconstructArgs {
   double sigma = 0.02;     // landmark noise relative to the eye-corner distance
   bool sigma_given = false;  // --sigma on the command line: fixed, not estimated
   double contour_sigma = 3;  // the jaw line's, relative to that
+  double jaw_slide = 0.2;    // the jaw line's error along the outline, relative to across it
   int max_modes = -1;
   int texture_size = 1024;
   bool no_expressions = false, neutral = false;

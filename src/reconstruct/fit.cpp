@@ -222,6 +222,24 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   Eigen::VectorXd factor(n);
   for (Eigen::Index i = 0; i < n; ++i)
     factor[i] = landmarks::ibug::on_jaw_line(r.ibug[std::size_t(i)]) ? o.contour_sigma_factor : 1.0;
+  // The jaw line is an outline: an annotator (or a detector) puts its points where the eye finds
+  // the edge, spaced by eye, so where along the outline a point lies says little about which skin
+  // point it is. Its error is split across and along the observed outline (the tangent through
+  // its neighbours) and the part along it weighs `jaw_slide` as much. Measured on a sim-dev SFM
+  // photo: the jaw points' errors were 7-14 px along the outline and under 3 px across it.
+  std::vector<Eigen::Matrix2d> frame_of(static_cast<std::size_t>(n), Eigen::Matrix2d::Identity());
+  Eigen::VectorXd rows_of = Eigen::VectorXd::Constant(n, 2);  // degrees of freedom each landmark's residual has
+  if (!(o.jaw_slide >= 0 && o.jaw_slide <= 1)) throw Error(source + ": jaw_slide must lie in [0, 1]");
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int ib = r.ibug[std::size_t(i)];
+    if (!landmarks::ibug::on_jaw_line(ib) || ib == landmarks::ibug::kChin || o.jaw_slide == 1) continue;
+    const Eigen::Index a = row_of(std::max(ib - 1, int(landmarks::ibug::kJawFirst)));
+    const Eigen::Index b = row_of(std::min(ib + 1, int(landmarks::ibug::kJawLast)));
+    if (a < 0 || b < 0 || (r.observed.row(b) - r.observed.row(a)).norm() < 1e-6) continue;
+    const Eigen::Vector2d tg = (r.observed.row(b) - r.observed.row(a)).transpose().normalized();
+    frame_of[std::size_t(i)] << -tg.y(), tg.x(), o.jaw_slide * tg.x(), o.jaw_slide * tg.y();
+    rows_of[i] = 1 + o.jaw_slide * o.jaw_slide;
+  }
   Eigen::VectorXd weight(n);
   Eigen::VectorXd robust = Eigen::VectorXd::Ones(n);  // per-landmark Cauchy weights (1: trusted)
   const double expr_w = 1 / o.expression_sigma;
@@ -233,7 +251,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   auto residuals = [&](const Camera& cam, const Eigen::VectorXd& c, std::vector<LinearPoint>& pts) {
     Eigen::VectorXd res(2 * n + Q);
     for (Eigen::Index i = 0; i < n; ++i)
-      res.segment<2>(2 * i) = weight[i] * (projected(cam, c, pts, i) - r.observed.row(i).transpose());
+      res.segment<2>(2 * i) = weight[i] * frame_of[std::size_t(i)] * (projected(cam, c, pts, i) - r.observed.row(i).transpose());
     res.segment(2 * n, K) = c.head(K);
     res.tail(E) = expr_w * c.tail(E);
     return res;
@@ -249,17 +267,16 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
       const Eigen::Vector3d X = q.m + q.B * c;
       const Eigen::Vector3d RX = cam.R * X;
       const Eigen::Vector3d p = RX + cam.t;
-      const Eigen::Matrix<double, 2, 3> Jp = projection_jacobian(cam, p);
-      const double w = weight[i];
-      J.block<2, 3>(2 * i, 0) = w * Jp * (-skew(RX));
+      const Eigen::Matrix2d W = weight[i] * frame_of[std::size_t(i)];
+      const Eigen::Matrix<double, 2, 3> Jp = W * projection_jacobian(cam, p);
+      J.block<2, 3>(2 * i, 0) = Jp * (-skew(RX));
       if (ortho) {
-        J.block<2, 2>(2 * i, 3) = w * Jp.leftCols<2>();
-        J(2 * i, 5) = w * cam.scale * p.x();
-        J(2 * i + 1, 5) = -w * cam.scale * p.y();
+        J.block<2, 2>(2 * i, 3) = Jp.leftCols<2>();
+        J.block<2, 1>(2 * i, 5) = W * Eigen::Vector2d(cam.scale * p.x(), -cam.scale * p.y());
       } else {
-        J.block<2, 3>(2 * i, 3) = w * Jp;
+        J.block<2, 3>(2 * i, 3) = Jp;
       }
-      J.block(2 * i, 6, 2, Q) = w * Jp * cam.R * q.B;
+      J.block(2 * i, 6, 2, Q) = Jp * cam.R * q.B;
     }
     J.block(2 * n, 6, K, K).setIdentity();
     J.bottomRightCorner(E, E).diagonal().setConstant(expr_w);
@@ -369,7 +386,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     const double used = H.ldlt().solve(H_data).trace();
     double ss = 0;
     for (Eigen::Index i = 0; i < n; ++i) ss += (res.segment<2>(2 * i) * r.sigma_px).squaredNorm();
-    return std::sqrt(ss / std::max(1.0, 2 * robust.sum() - used));
+    return std::sqrt(ss / std::max(1.0, robust.dot(rows_of) - used));
   };
 
   // Empirical Bayes: fit, measure the noise, refit with it until it settles; then, while the

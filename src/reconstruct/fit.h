@@ -44,6 +44,8 @@ struct FitOptions {
   bool estimate_sigma = true;  // re-estimate the noise from the residuals, kept within [sigma_min, sigma_max]
   double sigma_min = 0.006, sigma_max = 0.06;
   double contour_sigma_factor = 3;  // the jaw line's noise relative to the inner points'
+  double jaw_slide = 0.2;      // the jaw line's points (not the chin) slide along it: their error along the
+                               // observed outline weighs this fraction of their error across it (1: fixed points)
   int max_modes = -1;          // use the first N modes (-1: all)
   bool expressions = true;     // solve the model's expression blendshapes too (when it has them)
   double expression_sigma = 0.3;  // prior on each expression weight, N(0, s^2) kept in [0, 1]

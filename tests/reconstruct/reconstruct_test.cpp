@@ -237,6 +237,42 @@ TEST(Reconstruct, RecoversFaceAndPoseWithAPerspectiveCamera) {
   EXPECT_NEAR(r.camera.yaw_pitch_roll().y(), 3, 1.5);
 }
 
+TEST(Reconstruct, JawPointsSpacedOtherwiseAlongTheOutlineHardlyMoveTheFit) {
+  // The jaw line is an outline: another annotator spaces its points otherwise along it. Each
+  // jaw point but the chin slid 40 % of the way to its chin-side neighbour (along the outline,
+  // 4-14 px here) should change the face little: the fit weighs a jaw point's error along the
+  // outline at jaw_slide (0.2) of its error across it. As fixed points (jaw_slide 1) they pull
+  // (measured: 0.03 mm moved with sliding, 0.70 mm fixed).
+  const auto& m = sample_model();
+  Eigen::VectorXd truth = Eigen::VectorXd::Zero(Eigen::Index(m.modes.size()));
+  truth[0] = 1.0;
+  truth[1] = -0.7;
+  const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
+  const reconstruct::Camera c = turned_camera(10);
+  const auto exact = project_points(m, V, c, /*jaw=*/true);
+  auto slid = exact;
+  double shift = 0;
+  for (int k = 1; k <= 17; ++k) {
+    if (k == 9) continue;
+    const int toward = k < 9 ? k + 1 : k - 1;  // rows are iBUG k - 1
+    slid.P.row(k - 1) = exact.P.row(k - 1) + 0.4 * (exact.P.row(toward - 1) - exact.P.row(k - 1));
+    shift = std::max(shift, (slid.P.row(k - 1) - exact.P.row(k - 1)).norm());
+  }
+  ASSERT_GT(shift, 4);
+  auto moved_by_sliding = [&](double jaw_slide) {
+    reconstruct::FitOptions o;
+    o.jaw_slide = jaw_slide;
+    const auto a = reconstruct::fit_to_landmarks(m, exact, 640, 640, o, "exact jaw");
+    const auto b = reconstruct::fit_to_landmarks(m, slid, 640, 640, o, "slid jaw");
+    return rms_after_similarity(b.V, a.V);
+  };
+  const double sliding = moved_by_sliding(0.2), fixed = moved_by_sliding(1);
+  EXPECT_LT(sliding, 0.5 * fixed) << "sliding " << sliding << " mm, fixed " << fixed << " mm";
+  reconstruct::FitOptions bad;
+  bad.jaw_slide = 1.5;
+  EXPECT_NE(error_of([&] { reconstruct::fit_to_landmarks(m, exact, 640, 640, bad, "x.pts"); }).find("jaw_slide"), std::string::npos);
+}
+
 TEST(Reconstruct, TextureTakesThePhotosColoursWhereTheFaceIsSeen) {
   const auto& m = sample_model();
   reconstruct::Camera c;

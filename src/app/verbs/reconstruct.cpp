@@ -34,6 +34,7 @@ int run_reconstruct(const ReconstructArgs& a) {
   o.fit.robust_c = a.robust;
   o.neutral = a.neutral;
   o.fit.contour_sigma_factor = a.contour_sigma;
+  o.fit.jaw_slide = a.jaw_slide;
   o.fit.max_modes = a.max_modes;
   o.texture_size = a.texture_size;
   const landmarks::Points2D pts = landmarks::read_pts(a.landmarks);
