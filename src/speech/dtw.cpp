@@ -9,10 +9,13 @@
 
 namespace facerig::speech {
 
-DtwPath dtw(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, const DtwOptions& o) {
+DtwPath dtw(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, const DtwOptions& o, const DtwPauses& pauses) {
   const int n = int(A.rows()), m = int(B.rows());
   if (n == 0 || m == 0) throw Error("dtw: an empty sequence");
   if (A.cols() != B.cols()) throw Error("dtw: the sequences have different feature sizes");
+  const bool with_pauses = !pauses.a_may_pause.empty();
+  if (with_pauses && (pauses.a_may_pause.size() != std::size_t(n) || pauses.b_pause_cost.size() != std::size_t(m)))
+    throw Error("dtw: the pause vectors do not match the sequences' lengths");
   const int w = std::max(o.min_band, int(o.band * std::max(n, m)));
   // Row i covers j in [lo[i], hi[i]]: the band around j = i m / n, widened so that
   // consecutive rows overlap (a path exists).
@@ -43,7 +46,9 @@ DtwPath dtw(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, const DtwOptions
       } else {
         const double diag = i > 0 && j > 0 ? prev[std::size_t(j - 1)] + 2 * d : inf;
         const double up = i > 0 ? prev[std::size_t(j)] + d : inf;
-        const double left = j > 0 ? cur[std::size_t(j - 1)] + d : inf;
+        // Staying on row i across B's row j: its distance, or B's pause where A may pause.
+        const double hold = with_pauses && pauses.a_may_pause[std::size_t(i)] ? std::min(d, double(pauses.b_pause_cost[std::size_t(j)])) : d;
+        const double left = j > 0 ? cur[std::size_t(j - 1)] + hold : inf;
         best = diag, step = 0;
         if (up < best) best = up, step = 1;
         if (left < best) best = left, step = 2;

@@ -19,9 +19,19 @@ struct DtwPath {
   double cost = 0;                         // mean distance along the path
 };
 
+/// A pause that B holds and A does not (a speaker stopping between two words where the
+/// synthetic voice runs on): at the rows of A where `a_may_pause` is true, the path may stay on
+/// that row across B's rows at `b_pause_cost[j]` instead of the rows' distance (infinite where B
+/// holds no pause). Empty vectors: no pauses.
+struct DtwPauses {
+  std::vector<bool> a_may_pause;    // #A
+  std::vector<float> b_pause_cost;  // #B
+};
+
 /// Aligns the rows of A (#A by d) with the rows of B (#B by d), distance Euclidean, with the
 /// symmetric step pattern (a diagonal step counts its distance twice, so a straight path is
-/// not favoured over a bent one). Throws for empty inputs or different d.
-DtwPath dtw(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, const DtwOptions& options = {});
+/// not favoured over a bent one). Throws for empty inputs, different d or pause vectors of
+/// the wrong length.
+DtwPath dtw(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, const DtwOptions& options = {}, const DtwPauses& pauses = {});
 
 }  // namespace facerig::speech

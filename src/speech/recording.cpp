@@ -71,7 +71,7 @@ namespace {
 
 // warp_between with the sounds' voiced frames (voiced_frames) already known.
 Warp warp_voiced(const Audio& a, const Audio& b, const std::vector<bool>& voiced_a, const std::vector<bool>& voiced_b,
-                 double* path_cost) {
+                 double* path_cost, const std::vector<double>& a_word_starts = {}, int min_pause = 0) {
   const FeatureOptions fo;
   const Eigen::MatrixXf A = mfcc(a.samples, a.sample_rate, fo), B = mfcc(b.samples, b.sample_rate, fo);
   if (A.rows() < 2 || B.rows() < 2) throw Error("speech: a sound shorter than two 10 ms frames cannot be aligned");
@@ -82,7 +82,38 @@ Warp warp_voiced(const Audio& a, const Audio& b, const std::vector<bool>& voiced
   const auto [a0, a1] = speech_span(voiced_a, int(A.rows()));
   const auto [b0, b1] = speech_span(voiced_b, int(B.rows()));
   const int na = a1 - a0 + 1, nb = b1 - b0 + 1;
-  const DtwPath path = dtw(A.middleRows(a0, na), B.middleRows(b0, nb));
+  // Pauses the speaker makes between words and the synthetic voice does not (festival's voices
+  // pause before "map" in "bring me the map": 135-200 ms of silence that the warp had paired
+  // with the nearest quiet frames of the synthetic voice, its m's murmur, so both m's of the
+  // phrase were 150-230 ms off). At the last two frames before each of a's words the path may
+  // stay across a silence of b at that silence's own distance from b's quiet: a pause at
+  // least `min_pause` frames long (a stop's closure is shorter). Measured in docs/speech.md
+  // (against festival: p95 115 -> 78 ms; 80, 78 and 89 ms with 80, 120 and 200 ms pauses).
+  DtwPauses pauses;
+  if (!a_word_starts.empty() && min_pause > 0) {
+    pauses.a_may_pause.assign(std::size_t(na), false);
+    for (double t : a_word_starts) {
+      const int f = int(std::lround((t - (fo.window_s - fo.hop_s) / 2) / fo.hop_s)) - a0;  // the word's first frame in the span
+      for (int k = f - 2; k < f; ++k)
+        if (k >= 0 && k < na) pauses.a_may_pause[std::size_t(k)] = true;
+    }
+    Eigen::RowVectorXf quiet = Eigen::RowVectorXf::Zero(B.cols());
+    int n_quiet = 0;
+    for (int j = 0; j < int(B.rows()); ++j)
+      if (!voiced_b[std::size_t(j)]) quiet += B.row(j), ++n_quiet;
+    pauses.b_pause_cost.assign(std::size_t(nb), std::numeric_limits<float>::infinity());
+    if (n_quiet > 0) {
+      quiet /= float(n_quiet);
+      for (int j = 0; j < nb;) {
+        int k = j;
+        while (k < nb && !voiced_b[std::size_t(b0 + k)]) ++k;
+        if (k - j >= min_pause)
+          for (int q = j; q < k; ++q) pauses.b_pause_cost[std::size_t(q)] = (B.row(b0 + q) - quiet).norm();
+        j = std::max(k, j + 1);
+      }
+    }
+  }
+  const DtwPath path = dtw(A.middleRows(a0, na), B.middleRows(b0, nb), {}, pauses);
   if (path_cost) *path_cost = path.cost;
   // Per frame of a's span, the first and last frame of b's span the path pairs it with.
   std::vector<int> first(static_cast<std::size_t>(na), nb), last(static_cast<std::size_t>(na), -1);
@@ -180,7 +211,8 @@ AlignedRecording align_recording(const Audio& recording, const std::string& text
 
   // The warp between the synthetic sound, with the recording's noise, and the recording (each
   // sound's speech span from its own clean frames).
-  const Warp warp = warp_voiced(with_noise_of(syn, e_syn, rec, e), rec, voiced_syn, voiced_rec, &out.path_cost);
+  const Warp warp = warp_voiced(with_noise_of(syn, e_syn, rec, e), rec, voiced_syn, voiced_rec, &out.path_cost,
+                                out.synthetic.word_starts, int(std::lround(o.min_pause_s / fo.hop_s)));
   out.speech.sample_rate = recording.sample_rate;
   out.speech.samples = to_pcm16(recording);
   out.speech.language = language;

@@ -19,6 +19,8 @@ struct RecordingOptions {
   double max_seconds = 120;     // longer recordings: split them (the warp's memory grows with length squared)
   double length_ratio = 2.5;    // refuse a transcript whose speech is this much longer or shorter than the recording's
   double silence_dbfs = -50;    // a recording whose loudest 10 ms is below this is silent
+  double min_pause_s = 0.15;    // a silence this long between two words of the recording is a pause the
+                                // warp may hold on the word before (0: none); shorter ones are closures
 };
 
 struct AlignedRecording {

@@ -32,6 +32,8 @@ int on_synth(short* wav, int n, espeak_EVENT* events) {
       char name[9] = {0};
       std::memcpy(name, e->id.string, 8);
       c->speech->phonemes.push_back({name, e->audio_position / 1000.0});
+    } else if (e->type == espeakEVENT_WORD) {
+      c->speech->word_starts.push_back(e->audio_position / 1000.0);
     }
   return 0;  // continue
 }

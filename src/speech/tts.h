@@ -17,6 +17,7 @@ struct Speech {
   std::vector<std::int16_t> samples;  // mono PCM
   int sample_rate = 22050;
   std::vector<PhonemeEvent> phonemes;  // in time order, all within the audio
+  std::vector<double> word_starts;     // seconds: where each word begins (espeak-ng's word events)
   std::string language;
   double duration() const { return sample_rate > 0 ? double(samples.size()) / sample_rate : 0; }
 };

@@ -137,6 +137,41 @@ TEST(Recording, AnotherVoiceSlowerAndNoisyIsTimedWithinTheGoal) {
   EXPECT_GT(percentile(raw, 0.5), 3 * median);
 }
 
+TEST(Recording, APauseTheSpeakerMakesBetweenWordsDelaysTheNextWord) {
+  // espeak-ng's female variant says the line, and a 400 ms pause is put before "map" (as
+  // festival's voices pause there); the default voice runs on without one. The phonemes after
+  // the pause wait for it: the m of "map" lands within a frame or two of the true time (8 ms,
+  // with pauses of 0.2 to 0.5 s alike). Without pauses in the warp (min_pause_s 0) the warp
+  // pairs the silence with the quiet frames nearby: 27-59 ms off for 0.2-0.3 s, 430 ms for 0.4.
+  const std::string text = "Please bring me the map before we leave the boat.";
+  speech::SynthesisOptions voice;
+  voice.variant = "f3";
+  const speech::Speech truth = speech::synthesise(text, "en-us", voice);
+  ASSERT_GE(truth.word_starts.size(), 5u);
+  const double at = truth.word_starts[4], pause = 0.4;  // "map"
+  speech::Audio rec = speech::from_pcm16(truth.samples, truth.sample_rate);
+  rec.samples.insert(rec.samples.begin() + std::ptrdiff_t(at * rec.sample_rate), std::size_t(pause * rec.sample_rate), 0.0f);
+  double power = 0;
+  for (float v : rec.samples) power += double(v) * v / double(rec.samples.size());
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0, float(std::sqrt(power / 1000)));  // 30 dB
+  for (float& v : rec.samples) v += noise(rng);
+  auto map_error_ms = [&](double min_pause_s) {
+    speech::RecordingOptions o;
+    o.min_pause_s = min_pause_s;
+    const speech::AlignedRecording a = speech::align_recording(rec, text, "en-us", "paused.wav", o);
+    EXPECT_EQ(a.speech.phonemes.size(), truth.phonemes.size());
+    for (std::size_t i = 0; i < truth.phonemes.size() && i < a.speech.phonemes.size(); ++i)
+      if (truth.phonemes[i].phoneme == "m" && truth.phonemes[i].time >= at - 1e-3)
+        return 1000 * std::abs(a.speech.phonemes[i].time - (truth.phonemes[i].time + pause));
+    ADD_FAILURE() << "no m after the pause";
+    return 1e9;
+  };
+  const double with = map_error_ms(0.15), without = map_error_ms(0);
+  EXPECT_LE(with, 25) << "without pauses: " << without << " ms";
+  EXPECT_GT(without, 2 * with + 20);
+}
+
 TEST(Recording, SilenceAWrongTranscriptAndTooShortAreRefused) {
   speech::Audio quiet;
   quiet.sample_rate = 16000;
