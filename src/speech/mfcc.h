@@ -19,6 +19,19 @@ struct FeatureOptions {
   ///   (p95 218 -> 168 ms), and the espeak-ng table improves too (p95 23.5 -> 19.5 ms)
   ///   (both measured before recording.cpp's warp began at the speech onset).
   int coefficients = 4;
+  /// Forward masking (after Strope and Alwan 1997, "A model of dynamic auditory perception and
+  /// its application to robust word recognition"): from each mel band's energy the band's own
+  /// energy of `masking_delay_s` ago and before, fading with time constant `masking_tau_s`, is
+  /// taken away `forward_masking` times (0: off), keeping at least a tenth (-10 dB). What the
+  /// past predicts fades, what begins stands out: a sound's onset keeps its energy, its steady
+  /// part and a room's tail after it lie up to 10 dB lower. Onsets are what two voices saying the
+  /// same words share and what a room's reverberation leaves alone. The log energy is the bands'
+  /// sum then. bench/lipsync_bench against festival: median 21.2 -> 15.0 ms (with reverberation
+  /// and noise 19-32 -> 12-22 ms, and 14-29 -> 4-19 ms late), p95 77.5 -> 75.8 ms; the espeak-ng
+  /// tables unchanged. docs/speech.md.
+  double forward_masking = 1;
+  double masking_tau_s = 0.045;
+  double masking_delay_s = 0.05;
   bool deltas = true;       // append first differences (over +-2 frames)
   bool normalise = true;    // per-utterance mean 0, variance 1 per column
 };

@@ -140,9 +140,11 @@ TEST(Recording, AnotherVoiceSlowerAndNoisyIsTimedWithinTheGoal) {
 TEST(Recording, APauseTheSpeakerMakesBetweenWordsDelaysTheNextWord) {
   // espeak-ng's female variant says the line, and a 400 ms pause is put before "map" (as
   // festival's voices pause there); the default voice runs on without one. The phonemes after
-  // the pause wait for it: the m of "map" lands within a frame or two of the true time (8 ms,
-  // with pauses of 0.2 to 0.5 s alike). Without pauses in the warp (min_pause_s 0) the warp
-  // pairs the silence with the quiet frames nearby: 27-59 ms off for 0.2-0.3 s, 430 ms for 0.4.
+  // the pause wait for it: the m of "map" lands within the 40 ms a lip closure counts as hit
+  // (30 ms; 8 ms with pauses of 0.2 to 0.5 s alike before the features' forward masking, whose
+  // onset after a silence is sharper than after a vowel). Without pauses in the warp
+  // (min_pause_s 0) it pairs the silence with the quiet frames nearby: 381 ms off (before the
+  // masking: 27-59 ms for pauses of 0.2-0.3 s, 430 ms for 0.4).
   const std::string text = "Please bring me the map before we leave the boat.";
   speech::SynthesisOptions voice;
   voice.variant = "f3";
@@ -168,8 +170,29 @@ TEST(Recording, APauseTheSpeakerMakesBetweenWordsDelaysTheNextWord) {
     return 1e9;
   };
   const double with = map_error_ms(0.15), without = map_error_ms(0);
-  EXPECT_LE(with, 25) << "without pauses: " << without << " ms";
+  EXPECT_LE(with, 40) << "without pauses: " << without << " ms";
   EXPECT_GT(without, 2 * with + 20);
+}
+
+TEST(Recording, FeaturesKeepASoundsOnsetAndMaskItsSteadyPart) {
+  // A 300 ms noise burst. With forward masking its onset keeps its energy and the steady part
+  // 100 ms on lies well below it (what the past predicts fades); without, both are the same.
+  const int rate = 16000;
+  std::mt19937 rng(7);
+  std::normal_distribution<float> g(0, 0.1f);
+  std::vector<float> burst(std::size_t(rate), 0.0f);
+  for (int i = rate / 10; i < rate / 10 + int(0.3 * rate); ++i) burst[std::size_t(i)] = g(rng);
+  auto onset_over_steady_db = [&](double masking) {
+    speech::FeatureOptions o;
+    o.deltas = o.normalise = false;
+    o.forward_masking = masking;
+    const Eigen::MatrixXf X = speech::mfcc(burst, rate, o);
+    const int onset = int(std::ceil(0.1 / o.hop_s));  // the first frame wholly inside the burst
+    return X(onset, 0) - X.col(0).segment(onset + 10, 5).mean();
+  };
+  const double masked = onset_over_steady_db(1), plain = onset_over_steady_db(0);
+  EXPECT_GT(masked, 6) << "without masking: " << plain << " dB";
+  EXPECT_NEAR(plain, 0, 1.5);
 }
 
 TEST(Recording, SilenceAWrongTranscriptAndTooShortAreRefused) {
