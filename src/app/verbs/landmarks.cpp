@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <nlohmann/json.hpp>
 
 #include "app/detected.h"
@@ -66,6 +67,10 @@ int run_landmarks_check(const CheckLandmarksArgs& a) {
 
 int run_landmarks_detect(const DetectLandmarksArgs& a) {
   check_units_option(a.units, "landmarks detect", /*allow_auto=*/true);
+  // The model is read while the scan is read and its ray-casting structure built: an imported
+  // ICT-FaceKit model (107 modes, 13 MB) takes 0.26 s to read, a 75k-vertex scan and its BVH
+  // 0.1-0.15 s.
+  auto model_read = std::async(std::launch::async, [&] { return read_template_model(a.model); });
   Mesh scan = io::read_mesh(a.scan, {.load_texture = a.use_texture});
   if (a.use_texture && (scan.texture.empty() || !scan.has_uv()))
     throw file_error(a.scan, "has no registered texture (texture coordinates and an image) for --use-texture");
@@ -73,8 +78,8 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
     scan.units = a.units;  // auto overrides: a GLB says metres whatever it holds
   else
     apply_units(scan, a.units);
-  const reconstruct::FaceModel model = read_template_model(a.model);
   const geometry::MeshQuery q(scan.V, scan.F);
+  const reconstruct::FaceModel model = model_read.get();
   reconstruct::DetectOptions o;
   o.max_modes = a.max_modes;
   if (scan.units == "auto") {
