@@ -228,7 +228,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   // its neighbours) and the part along it weighs `jaw_slide` as much. Measured on a sim-dev SFM
   // photo: the jaw points' errors were 7-14 px along the outline and under 3 px across it.
   std::vector<Eigen::Matrix2d> frame_of(static_cast<std::size_t>(n), Eigen::Matrix2d::Identity());
-  Eigen::VectorXd rows_of = Eigen::VectorXd::Constant(n, 2);  // degrees of freedom each landmark's residual has
+  Eigen::VectorXd dof = Eigen::VectorXd::Constant(n, 2);  // degrees of freedom of each landmark's residual
   if (!(o.jaw_slide >= 0 && o.jaw_slide <= 1)) throw Error(source + ": jaw_slide must lie in [0, 1]");
   for (Eigen::Index i = 0; i < n; ++i) {
     const int ib = r.ibug[std::size_t(i)];
@@ -238,7 +238,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     if (a < 0 || b < 0 || (r.observed.row(b) - r.observed.row(a)).norm() < 1e-6) continue;
     const Eigen::Vector2d tg = (r.observed.row(b) - r.observed.row(a)).transpose().normalized();
     frame_of[std::size_t(i)] << -tg.y(), tg.x(), o.jaw_slide * tg.x(), o.jaw_slide * tg.y();
-    rows_of[i] = 1 + o.jaw_slide * o.jaw_slide;
+    dof[i] = 1 + o.jaw_slide * o.jaw_slide;
   }
   Eigen::VectorXd weight(n);
   Eigen::VectorXd robust = Eigen::VectorXd::Ones(n);  // per-landmark Cauchy weights (1: trusted)
@@ -386,7 +386,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     const double used = H.ldlt().solve(H_data).trace();
     double ss = 0;
     for (Eigen::Index i = 0; i < n; ++i) ss += (res.segment<2>(2 * i) * r.sigma_px).squaredNorm();
-    return std::sqrt(ss / std::max(1.0, robust.dot(rows_of) - used));
+    return std::sqrt(ss / std::max(1.0, robust.dot(dof) - used));
   };
 
   // Empirical Bayes: fit, measure the noise, refit with it until it settles; then, while the

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include "core/error.h"
@@ -69,6 +70,41 @@ double Warp::operator()(double t) const {
 
 namespace {
 
+// Pauses the speaker makes between words and the synthetic voice does not (festival's voices
+// pause before "map" in "bring me the map": 135-200 ms of silence that the warp had paired with
+// the nearest quiet frames of the synthetic voice, its m's murmur, so both m's of the phrase were
+// 150-230 ms off). At the last two frames before each of a's words (a's span starting at frame
+// a0, na frames) the path may stay across a silence of b (its span from b0, nb frames) at that
+// silence's own distance from b's quiet: a pause at least `min_pause` frames long (a stop's
+// closure is shorter). Measured in docs/speech.md (against festival, before the forward masking:
+// p95 115 -> 78 ms; 80, 78 and 89 ms with 80, 120 and 200 ms as the shortest pause).
+DtwPauses word_pauses(const std::vector<double>& a_word_starts, int min_pause, int a0, int na, const Eigen::MatrixXf& B,
+                      const std::vector<bool>& voiced_b, int b0, int nb, const FeatureOptions& fo) {
+  DtwPauses pauses;
+  if (a_word_starts.empty() || min_pause <= 0) return pauses;
+  pauses.a_may_pause.assign(std::size_t(na), false);
+  for (double t : a_word_starts) {
+    const int f = int(std::lround((t - (fo.window_s - fo.hop_s) / 2) / fo.hop_s)) - a0;  // the word's first frame in the span
+    for (int k = f - 2; k < f; ++k)
+      if (k >= 0 && k < na) pauses.a_may_pause[std::size_t(k)] = true;
+  }
+  Eigen::RowVectorXf quiet = Eigen::RowVectorXf::Zero(B.cols());
+  int n_quiet = 0;
+  for (int j = 0; j < int(B.rows()); ++j)
+    if (!voiced_b[std::size_t(j)]) quiet += B.row(j), ++n_quiet;
+  pauses.b_pause_cost.assign(std::size_t(nb), std::numeric_limits<float>::infinity());
+  if (n_quiet == 0) return pauses;
+  quiet /= float(n_quiet);
+  for (int j = 0; j < nb;) {
+    int k = j;
+    while (k < nb && !voiced_b[std::size_t(b0 + k)]) ++k;
+    if (k - j >= min_pause)
+      for (int q = j; q < k; ++q) pauses.b_pause_cost[std::size_t(q)] = (B.row(b0 + q) - quiet).norm();
+    j = std::max(k, j + 1);
+  }
+  return pauses;
+}
+
 // warp_between with the sounds' voiced frames (voiced_frames) already known.
 Warp warp_voiced(const Audio& a, const Audio& b, const std::vector<bool>& voiced_a, const std::vector<bool>& voiced_b,
                  double* path_cost, const std::vector<double>& a_word_starts = {}, int min_pause = 0) {
@@ -82,37 +118,7 @@ Warp warp_voiced(const Audio& a, const Audio& b, const std::vector<bool>& voiced
   const auto [a0, a1] = speech_span(voiced_a, int(A.rows()));
   const auto [b0, b1] = speech_span(voiced_b, int(B.rows()));
   const int na = a1 - a0 + 1, nb = b1 - b0 + 1;
-  // Pauses the speaker makes between words and the synthetic voice does not (festival's voices
-  // pause before "map" in "bring me the map": 135-200 ms of silence that the warp had paired
-  // with the nearest quiet frames of the synthetic voice, its m's murmur, so both m's of the
-  // phrase were 150-230 ms off). At the last two frames before each of a's words the path may
-  // stay across a silence of b at that silence's own distance from b's quiet: a pause at
-  // least `min_pause` frames long (a stop's closure is shorter). Measured in docs/speech.md
-  // (against festival: p95 115 -> 78 ms; 80, 78 and 89 ms with 80, 120 and 200 ms pauses).
-  DtwPauses pauses;
-  if (!a_word_starts.empty() && min_pause > 0) {
-    pauses.a_may_pause.assign(std::size_t(na), false);
-    for (double t : a_word_starts) {
-      const int f = int(std::lround((t - (fo.window_s - fo.hop_s) / 2) / fo.hop_s)) - a0;  // the word's first frame in the span
-      for (int k = f - 2; k < f; ++k)
-        if (k >= 0 && k < na) pauses.a_may_pause[std::size_t(k)] = true;
-    }
-    Eigen::RowVectorXf quiet = Eigen::RowVectorXf::Zero(B.cols());
-    int n_quiet = 0;
-    for (int j = 0; j < int(B.rows()); ++j)
-      if (!voiced_b[std::size_t(j)]) quiet += B.row(j), ++n_quiet;
-    pauses.b_pause_cost.assign(std::size_t(nb), std::numeric_limits<float>::infinity());
-    if (n_quiet > 0) {
-      quiet /= float(n_quiet);
-      for (int j = 0; j < nb;) {
-        int k = j;
-        while (k < nb && !voiced_b[std::size_t(b0 + k)]) ++k;
-        if (k - j >= min_pause)
-          for (int q = j; q < k; ++q) pauses.b_pause_cost[std::size_t(q)] = (B.row(b0 + q) - quiet).norm();
-        j = std::max(k, j + 1);
-      }
-    }
-  }
+  const DtwPauses pauses = word_pauses(a_word_starts, min_pause, a0, na, B, voiced_b, b0, nb, fo);
   const DtwPath path = dtw(A.middleRows(a0, na), B.middleRows(b0, nb), {}, pauses);
   if (path_cost) *path_cost = path.cost;
   // Per frame of a's span, the first and last frame of b's span the path pairs it with.
