@@ -26,8 +26,8 @@ struct FeatureOptions {
   /// past predicts fades, what begins stands out: a sound's onset keeps its energy, its steady
   /// part and a room's tail after it lie up to 10 dB lower. Onsets are what two voices saying the
   /// same words share and what a room's reverberation leaves alone. The log energy is the bands'
-  /// sum then. bench/lipsync_bench against festival: median 21.2 -> 15.0 ms (with reverberation
-  /// and noise 19-32 -> 12-22 ms, and 14-29 -> 4-19 ms late), p95 77.5 -> 75.8 ms; the espeak-ng
+  /// sum then. bench/lipsync_bench against festival: median 21.2 -> 14.9 ms (with reverberation
+  /// and noise 19-32 -> 12-23 ms, and 14-29 -> 6-19 ms late), p95 77.5 -> 74.3 ms; the espeak-ng
   /// tables unchanged. docs/speech.md.
   double forward_masking = 1;
   double masking_tau_s = 0.045;
