@@ -68,17 +68,20 @@ Eigen::MatrixXf mfcc(const std::vector<float>& samples, int rate, const FeatureO
 
   const int base = 1 + o.coefficients;
   Eigen::MatrixXf X(fr.frames, o.deltas ? 2 * base : base);
-  const std::vector<float> energy = frame_energy_db(samples, rate, o);
+  const bool masking = o.forward_masking > 0;
+  // The log energy: the masked bands' sum with forward masking, else the frame's own.
+  const std::vector<float> energy = masking ? std::vector<float>() : frame_energy_db(samples, rate, o);
   Eigen::FFT<float> fft;
   std::vector<float> buf(static_cast<std::size_t>(nfft));
   std::vector<std::complex<float>> spec;
   Eigen::VectorXf power(bins);
   // Forward masking per band: mask(f) = sum over k >= delay of fade^k band(f - k), kept
-  // recursively (mask(f) = fade mask(f - 1) + fade^delay band(f - delay)).
+  // recursively (mask(f) = fade mask(f - 1) + fade^delay band(f - delay)); the last `delay`
+  // frames' bands in a ring.
   const int delay = std::max(1, int(std::lround(o.masking_delay_s / o.hop_s)));
   const float fade = float(std::exp(-o.hop_s / std::max(1e-3, o.masking_tau_s)));
   const float fade_delay = std::pow(fade, float(delay));
-  Eigen::MatrixXf mel_energy(o.filters, o.forward_masking > 0 ? fr.frames : 0);
+  Eigen::MatrixXf recent = Eigen::MatrixXf::Zero(o.filters, masking ? delay : 0);
   Eigen::VectorXf mask = Eigen::VectorXf::Zero(o.filters);
   for (int f = 0; f < fr.frames; ++f) {
     std::fill(buf.begin(), buf.end(), 0.0f);
@@ -91,14 +94,14 @@ Eigen::MatrixXf mfcc(const std::vector<float>& samples, int rate, const FeatureO
     fft.fwd(spec, buf);
     for (int k = 0; k < bins; ++k) power(k) = std::norm(spec[std::size_t(k)]);
     Eigen::VectorXf band = bank * power;
-    if (o.forward_masking > 0) {
-      mel_energy.col(f) = band;
+    if (masking) {
       mask *= fade;
-      if (f >= delay) mask += fade_delay * mel_energy.col(f - delay);
+      mask += fade_delay * recent.col(f % delay);  // band(f - delay), zeros before the start
+      recent.col(f % delay) = band;
       band = (band - float(o.forward_masking) * mask).cwiseMax(0.1f * band);
     }
     const Eigen::VectorXf logmel = (band.array() + 1e-10f).log();
-    X(f, 0) = o.forward_masking > 0 ? float(10.0 * std::log10(double(band.sum()) + 1e-10)) : energy[std::size_t(f)];
+    X(f, 0) = masking ? float(10.0 * std::log10(double(band.sum()) + 1e-10)) : energy[std::size_t(f)];
     X.row(f).segment(1, o.coefficients) = (dct * logmel).transpose();
   }
   if (o.deltas && fr.frames > 0) {
