@@ -70,6 +70,10 @@ double Warp::operator()(double t) const {
 
 namespace {
 
+// Frame positions and times (the Warp's convention): frame f spans positions [f, f + 1), the
+// hop-wide share of time centred on its window, so position p is the time p hop + this offset.
+double frame_offset_s(const FeatureOptions& fo) { return (fo.window_s - fo.hop_s) / 2; }
+
 // Pauses the speaker makes between words and the synthetic voice does not (festival's voices
 // pause before "map" in "bring me the map": 135-200 ms of silence that the warp had paired with
 // the nearest quiet frames of the synthetic voice, its m's murmur, so both m's of the phrase were
@@ -84,7 +88,7 @@ DtwPauses word_pauses(const std::vector<double>& a_word_starts, int min_pause, i
   if (a_word_starts.empty() || min_pause <= 0) return pauses;
   pauses.a_may_pause.assign(std::size_t(na), false);
   for (double t : a_word_starts) {
-    const int f = int(std::lround((t - (fo.window_s - fo.hop_s) / 2) / fo.hop_s)) - a0;  // the word's first frame in the span
+    const int f = int(std::lround((t - frame_offset_s(fo)) / fo.hop_s)) - a0;  // the word's first frame in the span
     for (int k = f - 2; k < f; ++k)
       if (k >= 0 && k < na) pauses.a_may_pause[std::size_t(k)] = true;
   }
@@ -133,7 +137,7 @@ Warp warp_voiced(const Audio& a, const Audio& b, const std::vector<bool>& voiced
   // (before) or the end (after).
   Warp w;
   w.hop_s = fo.hop_s;
-  w.offset_s = (fo.window_s - fo.hop_s) / 2;
+  w.offset_s = frame_offset_s(fo);
   w.boundary.resize(std::size_t(A.rows()) + 1);
   for (int i = 0; i <= int(A.rows()); ++i) {
     double p;
