@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <fstream>
+#include <initializer_list>
 #include <random>
 
 #include "core/files.h"
@@ -39,6 +40,14 @@ Eigen::Matrix3d rotation(double yaw, double pitch, double roll) {
   return (Eigen::AngleAxisd(yaw * d, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(pitch * d, Eigen::Vector3d::UnitX()) *
           Eigen::AngleAxisd(roll * d, Eigen::Vector3d::UnitZ()))
       .toRotationMatrix();
+}
+
+// The sample model's face with its first coefficients set (the rest 0), in N(0, 1) units.
+Eigen::MatrixXd face_of(const reconstruct::FaceModel& m, std::initializer_list<double> first) {
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(Eigen::Index(m.modes.size()));
+  Eigen::Index j = 0;
+  for (double v : first) c[j++] = v;
+  return reconstruct::model_shape(m, c);
 }
 
 // The model's iBUG points of face V seen by camera c, as a .pts file gives them (1-based).
@@ -142,10 +151,7 @@ TEST(Reconstruct, ASmileIsFittedAsASmileAndNeutralRemovesIt) {
 
 TEST(Reconstruct, TheLandmarkNoiseIsMeasuredAndThePriorFollowsIt) {
   const auto& m = sample_model();
-  Eigen::VectorXd truth = Eigen::VectorXd::Zero(Eigen::Index(m.modes.size()));
-  truth[0] = 0.7;
-  truth[1] = -0.5;
-  const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
+  const Eigen::MatrixXd V = face_of(m, {0.7, -0.5});
   const reconstruct::Camera c = turned_camera(10);
   auto pts = project_points(m, V, c, /*jaw=*/false);
   std::mt19937 rng(3);
@@ -161,9 +167,7 @@ TEST(Reconstruct, TheLandmarkNoiseIsMeasuredAndThePriorFollowsIt) {
 
 TEST(Reconstruct, RobustWeightsLetOneMisplacedLandmarkGo) {
   const auto& m = sample_model();
-  Eigen::VectorXd truth = Eigen::VectorXd::Zero(Eigen::Index(m.modes.size()));
-  truth[0] = 0.8;
-  const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
+  const Eigen::MatrixXd V = face_of(m, {0.8});
   const reconstruct::Camera c = turned_camera(5);
   auto pts = project_points(m, V, c, /*jaw=*/false);
   const Eigen::MatrixX2d exact = pts.P;
@@ -186,9 +190,7 @@ TEST(Reconstruct, RobustWeightsLetOneMisplacedLandmarkGo) {
 
 TEST(Reconstruct, RecoversAFaceFromItsProjectedLandmarksOrthographic) {
   const auto& m = sample_model();
-  Eigen::VectorXd truth(Eigen::Index(m.modes.size()));
-  truth << 1.2, -0.8, 0.6, 0.0, -0.5, 0.4, 0.7, -0.3;
-  const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
+  const Eigen::MatrixXd V = face_of(m, {1.2, -0.8, 0.6, 0.0, -0.5, 0.4, 0.7, -0.3});
   reconstruct::Camera c;
   c.R = rotation(20, 6, -3);
   c.t << 12, -8, 0;
@@ -211,11 +213,7 @@ TEST(Reconstruct, RecoversAFaceFromItsProjectedLandmarksOrthographic) {
 
 TEST(Reconstruct, RecoversFaceAndPoseWithAPerspectiveCamera) {
   const auto& m = sample_model();
-  Eigen::VectorXd truth = Eigen::VectorXd::Zero(Eigen::Index(m.modes.size()));
-  truth[0] = -1.0;
-  truth[2] = 0.9;  // joy
-  truth[6] = 0.5;
-  const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
+  const Eigen::MatrixXd V = face_of(m, {-1.0, 0, 0.9 /* joy */, 0, 0, 0, 0.5});
   reconstruct::Camera c;
   c.kind = reconstruct::Camera::Kind::perspective;
   c.R = rotation(-12, 3, 0);
@@ -244,10 +242,7 @@ TEST(Reconstruct, JawPointsSpacedOtherwiseAlongTheOutlineHardlyMoveTheFit) {
   // outline at jaw_slide (0.2) of its error across it. As fixed points (jaw_slide 1) they pull
   // (measured: 0.03 mm moved with sliding, 0.70 mm fixed).
   const auto& m = sample_model();
-  Eigen::VectorXd truth = Eigen::VectorXd::Zero(Eigen::Index(m.modes.size()));
-  truth[0] = 1.0;
-  truth[1] = -0.7;
-  const Eigen::MatrixXd V = reconstruct::model_shape(m, truth);
+  const Eigen::MatrixXd V = face_of(m, {1.0, -0.7});
   const reconstruct::Camera c = turned_camera(10);
   const auto exact = project_points(m, V, c, /*jaw=*/true);
   auto slid = exact;
@@ -267,6 +262,7 @@ TEST(Reconstruct, JawPointsSpacedOtherwiseAlongTheOutlineHardlyMoveTheFit) {
     return rms_after_similarity(b.V, a.V);
   };
   const double sliding = moved_by_sliding(0.2), fixed = moved_by_sliding(1);
+  std::printf("jaw points slid along the outline: the face moves %.2f mm sliding, %.2f mm as fixed points\n", sliding, fixed);
   EXPECT_LT(sliding, 0.5 * fixed) << "sliding " << sliding << " mm, fixed " << fixed << " mm";
   reconstruct::FitOptions bad;
   bad.jaw_slide = 1.5;

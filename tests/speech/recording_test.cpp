@@ -143,7 +143,7 @@ TEST(Recording, APauseTheSpeakerMakesBetweenWordsDelaysTheNextWord) {
   // the pause wait for it: the m of "map" lands within the 40 ms a lip closure counts as hit
   // (30 ms; 8 ms with pauses of 0.2 to 0.5 s alike before the features' forward masking, whose
   // onset after a silence is sharper than after a vowel). Without pauses in the warp
-  // (min_pause_s 0) it pairs the silence with the quiet frames nearby: 381 ms off (before the
+  // (min_pause_s 0) it pairs the silence with the quiet frames nearby: 382 ms off (before the
   // masking: 27-59 ms for pauses of 0.2-0.3 s, 430 ms for 0.4).
   const std::string text = "Please bring me the map before we leave the boat.";
   speech::SynthesisOptions voice;
@@ -170,6 +170,7 @@ TEST(Recording, APauseTheSpeakerMakesBetweenWordsDelaysTheNextWord) {
     return 1e9;
   };
   const double with = map_error_ms(0.15), without = map_error_ms(0);
+  std::printf("the m after a 400 ms pause: %.1f ms off with pauses, %.1f ms without\n", with, without);
   EXPECT_LE(with, 40) << "without pauses: " << without << " ms";
   EXPECT_GT(without, 2 * with + 20);
 }
