@@ -37,19 +37,4 @@ for m in face.glb truth.obj; do
     cells+=("$W/${m%.*}-$v.png")
   done
 done
-"$PY" - "$OUT" "${cells[@]}" <<'PY'
-import sys
-from PIL import Image
-out, paths = sys.argv[1], sys.argv[2:]
-photo = Image.open(paths[0]).convert("RGB")
-cells = [Image.open(p).convert("RGB") for p in paths[1:]]
-cw, ch = cells[0].size
-photo = photo.resize((int(photo.size[0] * ch / photo.size[1]), ch), Image.LANCZOS)
-sheet = Image.new("RGB", (photo.size[0] + 4 * cw, ch), "white")
-sheet.paste(photo, (0, 0))
-for i, c in enumerate(cells):
-    sheet.paste(c, (photo.size[0] + i * cw, 0))
-sheet = sheet.resize((sheet.size[0] * 2 // 3, sheet.size[1] * 2 // 3), Image.LANCZOS)
-sheet.save(out, optimize=True)
-print(f"wrote {out} ({sheet.size[0]}x{sheet.size[1]})")
-PY
+"$PY" tools/eval/sheet.py "$OUT" 5 "${cells[@]}" --height 560 --scale 0.6667

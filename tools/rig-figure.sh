@@ -20,18 +20,4 @@ for w in neutral joy=1 surprise=1 disgust=1; do
   build/facerig render --quiet "$W/$S.glb" "${weights[@]}" --view three-quarter --size 700x700 -o "$W/$name.png" >/dev/null
   cells+=("$W/$name.png")
 done
-"$PY" - "$OUT" "${cells[@]}" <<'PY'
-import sys
-from PIL import Image
-out, cells = sys.argv[1], [Image.open(c).convert("RGB") for c in sys.argv[2:]]
-w, h = cells[0].size
-crop = (int(0.12 * w), int(0.05 * h), int(0.92 * w), int(0.95 * h))
-cells = [c.crop(crop) for c in cells]
-cw, ch = cells[0].size
-sheet = Image.new("RGB", (2 * cw, 2 * ch), "white")
-for i, c in enumerate(cells):
-    sheet.paste(c, ((i % 2) * cw, (i // 2) * ch))
-sheet = sheet.resize((sheet.size[0] * 3 // 4, sheet.size[1] * 3 // 4), Image.LANCZOS)
-sheet.save(out, optimize=True)
-print(f"wrote {out} ({sheet.size[0]}x{sheet.size[1]})")
-PY
+"$PY" tools/eval/sheet.py "$OUT" 2 "${cells[@]}" --crop 0.12,0.05,0.92,0.95 --scale 0.75
