@@ -25,6 +25,8 @@ find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# PNG writing: libpng at zlib's fastest level (five times stb_image_write's speed).
+find_package(PNG REQUIRED)
 # Offscreen OpenGL: libepoxy loads GL and EGL (Mesa's surfaceless platform here).
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 # Speech: espeak-ng's C API (synthesis and phoneme events).
@@ -76,7 +78,7 @@ function(facerig_stage name)
   set(FACERIG_STAGES ${FACERIG_STAGES} ${name} PARENT_SCOPE)
 endfunction()
 
-facerig_stage(core PRIVATE PkgConfig::STB)
+facerig_stage(core PRIVATE PkgConfig::STB PNG::PNG)
 facerig_stage(geometry STAGES core PRIVATE embree nanoflann::nanoflann TBB::tbb)
 facerig_stage(landmarks STAGES core geometry)
 # io::Subject still carries a landmark detector callback and builds each capture's BVH: io

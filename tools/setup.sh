@@ -8,7 +8,7 @@ PACKAGES=(
   # build tools
   cmake ninja-build g++ pkg-config git
   # libraries (README.md says what each one does for us)
-  libeigen3-dev libembree-dev libnanoflann-dev libtinygltf-dev libtinyobjloader-dev libstb-dev
+  libeigen3-dev libembree-dev libnanoflann-dev libtinygltf-dev libtinyobjloader-dev libstb-dev libpng-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libtbb-dev
   # rendering: offscreen OpenGL through EGL (Mesa's software renderer), labels, video
   libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri fonts-dejavu-core ffmpeg

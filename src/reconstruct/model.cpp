@@ -328,9 +328,17 @@ void write_model(const fs::path& path, const FaceModel& model) {
 }
 
 FaceModel read_model(const fs::path& path) {
-  Mesh mesh = io::read_mesh(path);
+  // A glTF model is read once (its mesh and its extras from the same bytes: ICT's with its
+  // expressions is 13 MB).
+  Mesh mesh;
   nlohmann::json extras;
-  if (extension_of(path) == ".glb" || extension_of(path) == ".gltf") extras = io::read_gltf_facerig_extras(path);
+  if (extension_of(path) == ".glb" || extension_of(path) == ".gltf") {
+    io::GltfFile file = io::read_gltf_file(path);
+    mesh = std::move(file.mesh);
+    extras = std::move(file.facerig_extras);
+  } else {
+    mesh = io::read_mesh(path);
+  }
   const nlohmann::json info = extras.contains("model") ? extras["model"] : nlohmann::json::object();
   std::vector<std::string> expression_names;
   if (info.contains("expressions") && info["expressions"].is_array()) expression_names = info["expressions"].get<std::vector<std::string>>();
