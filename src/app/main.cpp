@@ -1,6 +1,7 @@
 // facerig: the command-line front end. Parsing only; each verb lives in verbs/<verb>.cpp.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 
 #include "app/studio.h"
@@ -10,6 +11,13 @@
 using namespace facerig::app;
 
 int main(int argc, char** argv) {
+  // Freed blocks up to 256 MB stay with the process for the next allocation instead of going
+  // back to the system, whose fresh pages each cost a fault (a model GLB, its parsed buffer
+  // and its matrices are 50 MB). Measured (perf stat, 6 runs): facerig reconstruct with ICT's
+  // 13 MB model 0.40 -> 0.32 s, 19.2k -> 14.5k page faults; landmarks detect 1.21 -> 1.19 s;
+  // build 1.71 -> 1.65 s. (glibc's own threshold moves up only after a block is freed.)
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"facerig " FACERIG_VERSION
                ": real 3D face scans into faces that move, speak and exaggerate"};
   app.require_subcommand(1);
