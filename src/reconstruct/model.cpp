@@ -1,6 +1,7 @@
 #include "reconstruct/model.h"
 
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include "geometry/normals.h"
 #include "geometry/relax_on_surface.h"
 #include "geometry/topology.h"
+#include "geometry/visible_faces.h"
 #include "io/gltf.h"
 #include "io/mesh_io.h"
 #include "io/sfm.h"
@@ -165,6 +167,45 @@ ResampledMean resample_mean(const geometry::MeshQuery& surface, const Mesh& corr
   return r;
 }
 
+// The points of the convention that lie on an edge where the skin turns in, out of a
+// scanner's view: the lid margins and eye corners (28-35), the inner lip line (14-21).
+bool turns_in(int k) {
+  return (k >= landmarks::index_of("eye_outer_r") && k <= landmarks::index_of("eye_lower_l")) ||
+         (k >= landmarks::kContourCount && k < landmarks::kContourCount + landmarks::kMouthCount);
+}
+
+// The triangles of a face mesh that a scanner's cameras see (geometry/visible_faces.h), the
+// rest dropped: views from the face frame's front turned up to 60 degrees to each side and 30
+// up and down, as a multi-view scanner covers a face. The vertices keep their numbering.
+Mesh outer_skin(const Mesh& mesh, const landmarks::Landmarks& lm) {
+  const geometry::MeshQuery q(mesh.V, mesh.F);
+  const std::vector<bool> seen =
+      geometry::visible_faces(q, geometry::scanner_views(landmarks::face_axes(lm), {-60, -30, 0, 30, 60}, {-30, 0, 30}));
+  // The eyelids' and the lips' inner sides stay (what lies within 0.1 h of such a point): those
+  // points lie where the skin turns in, and the template's eyes and mouth follow them. Without it, and
+  // with the eye openings filled like a scan's holes, sim-dev's ARKit eye shapes erred by a
+  // tenth of their size more (worst 0.29 -> 0.40 of the size on ict-s001, 0.48 -> 0.57 on ict-s003).
+  const double h = landmarks::face_size(lm);
+  std::vector<bool> keep = seen;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const Eigen::RowVector3d c = (mesh.V.row(mesh.F(f, 0)) + mesh.V.row(mesh.F(f, 1)) + mesh.V.row(mesh.F(f, 2))) / 3;
+    for (int k = 0; k < landmarks::kCount; ++k)
+      if (turns_in(k) && (c - lm[k]).norm() < 0.1 * h) keep[std::size_t(f)] = true;
+  }
+  Mesh out = mesh;
+  Eigen::Index n = 0;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    if (keep[std::size_t(f)]) {
+      out.F.row(n) = mesh.F.row(f);
+      if (mesh.FTC.rows() == mesh.F.rows()) out.FTC.row(n) = mesh.FTC.row(f);
+      ++n;
+    }
+  out.F.conservativeResize(n, 3);
+  if (mesh.FTC.rows() == mesh.F.rows()) out.FTC.conservativeResize(n, 3);
+  spdlog::debug("outer skin: {} of {} triangles seen", n, mesh.F.rows());
+  return out;
+}
+
 }  // namespace
 
 std::vector<double> FaceModel::mode_rms() const {
@@ -219,6 +260,10 @@ FaceModel import_ict_model(const fs::path& dir, int max_modes, const std::functi
   const auto ids = nlohmann::json::parse(read_file(lm_path));
   if (!ids.contains("landmark_vertices")) throw file_error(lm_path, "has no \"landmark_vertices\"");
   const landmarks::Landmarks lm = landmarks::landmarks_from_vertices(ids["landmark_vertices"], neutral.V, lm_path.string());
+  // The template goes onto the skin a scanner would see: ICT's face mesh also models the
+  // nostrils' inside, into which the projection reached (folds at both nostril wings of every
+  // ICT-based face: docs/reconstruct.md's figure of 2026-12-21).
+  neutral = outer_skin(neutral, lm);
   const geometry::MeshQuery surface(neutral.V, neutral.F);
   correspond::CorrespondResult c = correspond::correspond(neutral, surface, lm, {}, neutral_path.string());
   const ResampledMean rm = resample_mean(surface, c.mesh, neutral.V, neutral.F, 1e-4, to_mm);
