@@ -9,6 +9,96 @@
 
 namespace facerig::speech {
 
+namespace {
+
+// The slope-constrained recursion (DtwOptions::max_run = K >= 2). A path arrives at (i, j) by a
+// diagonal step, or by a run: from (i - 1, j - k) diagonally into (i, j - k + 1), then along row
+// i to j (k = 2..K), or the same down column j; each cell's distance counted as in the
+// symmetric pattern (twice on a diagonal step, once on a straight one). At a row where A may
+// pause, a straight step along it is free of the limit (at the pause's cost where lower). The
+// band's rows are kept K + 1 at a time.
+DtwPath dtw_constrained(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, const std::vector<int>& lo,
+                        const std::vector<int>& hi, int K, const DtwPauses& pauses) {
+  const int n = int(A.rows()), m = int(B.rows());
+  const bool with_pauses = !pauses.a_may_pause.empty();
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  std::vector<std::size_t> offset(std::size_t(n) + 1, 0);
+  for (int i = 0; i < n; ++i) offset[std::size_t(i) + 1] = offset[std::size_t(i)] + std::size_t(hi[std::size_t(i)] - lo[std::size_t(i)] + 1);
+  // Moves: 0 diagonal; 1..K-1 a run of k = move + 1 along the row; K..2K-2 one down the column
+  // (k = move - K + 2); 2K - 1 a held pause (one step along the row).
+  std::vector<std::uint8_t> from(offset.back());
+  const int ring = K + 1;
+  std::vector<std::vector<double>> D(static_cast<std::size_t>(ring)), d(static_cast<std::size_t>(ring));
+  const Eigen::VectorXf a2 = A.rowwise().squaredNorm(), b2 = B.rowwise().squaredNorm();
+  auto at = [&](const std::vector<std::vector<double>>& buf, int i, int j) {
+    if (i < 0 || j < lo[std::size_t(i)] || j > hi[std::size_t(i)]) return inf;
+    return buf[std::size_t(i % ring)][std::size_t(j - lo[std::size_t(i)])];
+  };
+  for (int i = 0; i < n; ++i) {
+    const int l = lo[std::size_t(i)], h = hi[std::size_t(i)];
+    auto& Di = D[std::size_t(i % ring)];
+    auto& di = d[std::size_t(i % ring)];
+    Di.assign(std::size_t(h - l + 1), inf);
+    di.resize(std::size_t(h - l + 1));
+    const Eigen::VectorXf dots = B.middleRows(l, h - l + 1) * A.row(i).transpose();
+    for (int j = l; j <= h; ++j) di[std::size_t(j - l)] = std::sqrt(std::max(0.0f, a2(i) + b2(j) - 2 * dots(j - l)));
+    const bool may_pause = with_pauses && pauses.a_may_pause[std::size_t(i)];
+    for (int j = l; j <= h; ++j) {
+      const double dij = di[std::size_t(j - l)];
+      double best = inf;
+      int move = 0;
+      if (i == 0 && j == 0) {
+        best = 2 * dij;
+      } else {
+        best = at(D, i - 1, j - 1) + 2 * dij;
+        double along = dij;  // the run's cells on row i after its diagonal entry
+        for (int k = 2; k <= K && j - k + 1 >= l; ++k) {
+          const double c = at(D, i - 1, j - k) + 2 * at(d, i, j - k + 1) + along;
+          if (c < best) best = c, move = k - 1;
+          along += at(d, i, j - k + 1);
+        }
+        double down = dij;
+        for (int k = 2; k <= K && i - k + 1 >= 0; ++k) {
+          const double c = at(D, i - k, j - 1) + 2 * at(d, i - k + 1, j) + down;
+          if (c < best) best = c, move = K + k - 2;
+          down += at(d, i - k + 1, j);
+        }
+        if (may_pause && j > l) {
+          const double c = Di[std::size_t(j - 1 - l)] + std::min(dij, double(pauses.b_pause_cost[std::size_t(j)]));
+          if (c < best) best = c, move = 2 * K - 1;
+        }
+      }
+      Di[std::size_t(j - l)] = best;
+      from[offset[std::size_t(i)] + std::size_t(j - l)] = std::uint8_t(move);
+    }
+  }
+  DtwPath path;
+  path.cost = at(D, n - 1, m - 1) / double(n + m);
+  if (!std::isfinite(path.cost))
+    throw Error("dtw: no path inside the band and the slope limit (the sequences differ too much in length)");
+  for (int i = n - 1, j = m - 1;;) {
+    path.steps.emplace_back(i, j);
+    if (i == 0 && j == 0) break;
+    const int move = from[offset[std::size_t(i)] + std::size_t(j - lo[std::size_t(i)])];
+    if (move == 0) {
+      --i, --j;
+    } else if (move < K) {  // a run of k along row i: cells j - 1 .. j - k + 1, then (i - 1, j - k)
+      for (int q = 1; q < move + 1; ++q) path.steps.emplace_back(i, j - q);
+      j -= move + 1, --i;
+    } else if (move < 2 * K - 1) {
+      const int k = move - K + 2;
+      for (int q = 1; q < k; ++q) path.steps.emplace_back(i - q, j);
+      i -= k, --j;
+    } else {
+      --j;
+    }
+  }
+  std::reverse(path.steps.begin(), path.steps.end());
+  return path;
+}
+
+}  // namespace
+
 DtwPath dtw(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, const DtwOptions& o, const DtwPauses& pauses) {
   const int n = int(A.rows()), m = int(B.rows());
   if (n == 0 || m == 0) throw Error("dtw: an empty sequence");
@@ -25,6 +115,7 @@ DtwPath dtw(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, const DtwOptions
     lo[std::size_t(i)] = std::max(0, int(std::floor(c)) - w);
     hi[std::size_t(i)] = std::min(m - 1, int(std::ceil(c)) + w);
   }
+  if (o.max_run >= 2) return dtw_constrained(A, B, lo, hi, o.max_run, pauses);
   std::vector<std::size_t> offset(std::size_t(n) + 1, 0);
   for (int i = 0; i < n; ++i) offset[std::size_t(i) + 1] = offset[std::size_t(i)] + std::size_t(hi[std::size_t(i)] - lo[std::size_t(i)] + 1);
   std::vector<std::uint8_t> from(offset.back());  // 0 diagonal, 1 from (i-1, j), 2 from (i, j-1)

@@ -12,6 +12,11 @@ struct DtwOptions {
   /// of the longer sequence, and at least `min_band` frames.
   double band = 0.2;
   int min_band = 60;
+  /// Slope constraint (Sakoe and Chiba's P = 1 / (max_run - 1)): at most this many rows of one
+  /// sequence paired with a row of the other in a row, so neither can pass over a stretch of
+  /// the other (the local tempo stays within [1 / max_run, max_run]); a pause (DtwPauses) is
+  /// held without limit. 0: no constraint (runs of any length).
+  int max_run = 0;
 };
 
 struct DtwPath {

@@ -111,7 +111,7 @@ DtwPauses word_pauses(const std::vector<double>& a_word_starts, int min_pause, i
 
 // warp_between with the sounds' voiced frames (voiced_frames) already known.
 Warp warp_voiced(const Audio& a, const Audio& b, const std::vector<bool>& voiced_a, const std::vector<bool>& voiced_b,
-                 double* path_cost, const std::vector<double>& a_word_starts = {}, int min_pause = 0) {
+                 double* path_cost, const std::vector<double>& a_word_starts = {}, int min_pause = 0, int max_run = 0) {
   const FeatureOptions fo;
   const Eigen::MatrixXf A = mfcc(a.samples, a.sample_rate, fo), B = mfcc(b.samples, b.sample_rate, fo);
   if (A.rows() < 2 || B.rows() < 2) throw Error("speech: a sound shorter than two 10 ms frames cannot be aligned");
@@ -123,7 +123,15 @@ Warp warp_voiced(const Audio& a, const Audio& b, const std::vector<bool>& voiced
   const auto [b0, b1] = speech_span(voiced_b, int(B.rows()));
   const int na = a1 - a0 + 1, nb = b1 - b0 + 1;
   const DtwPauses pauses = word_pauses(a_word_starts, min_pause, a0, na, B, voiced_b, b0, nb, fo);
-  const DtwPath path = dtw(A.middleRows(a0, na), B.middleRows(b0, nb), {}, pauses);
+  DtwOptions dto;
+  dto.max_run = max_run;
+  DtwPath path;
+  try {
+    path = dtw(A.middleRows(a0, na), B.middleRows(b0, nb), dto, pauses);
+  } catch (const Error&) {
+    if (max_run == 0) throw;
+    path = dtw(A.middleRows(a0, na), B.middleRows(b0, nb), {}, pauses);  // tempos too far apart for the limit
+  }
   if (path_cost) *path_cost = path.cost;
   // Per frame of a's span, the first and last frame of b's span the path pairs it with.
   std::vector<int> first(static_cast<std::size_t>(na), nb), last(static_cast<std::size_t>(na), -1);
@@ -222,7 +230,7 @@ AlignedRecording align_recording(const Audio& recording, const std::string& text
   // The warp between the synthetic sound, with the recording's noise, and the recording (each
   // sound's speech span from its own clean frames).
   const Warp warp = warp_voiced(with_noise_of(syn, e_syn, rec, e), rec, voiced_syn, voiced_rec, &out.path_cost,
-                                out.synthetic.word_starts, int(std::lround(o.min_pause_s / fo.hop_s)));
+                                out.synthetic.word_starts, int(std::lround(o.min_pause_s / fo.hop_s)), o.warp_max_run);
   out.speech.sample_rate = recording.sample_rate;
   out.speech.samples = to_pcm16(recording);
   out.speech.language = language;

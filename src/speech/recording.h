@@ -21,6 +21,8 @@ struct RecordingOptions {
   double silence_dbfs = -50;    // a recording whose loudest 10 ms is below this is silent
   double min_pause_s = 0.15;    // a silence this long between two words of the recording is a pause the
                                 // warp may hold on the word before (0: none); shorter ones are closures
+  int warp_max_run = 3;         // the warp's slope limit (DtwOptions::max_run): neither sound passes over
+                                // more than this many frames of the other at once (0: no limit)
 };
 
 struct AlignedRecording {

@@ -57,3 +57,34 @@ TEST(Dtw, APauseBetweenWordsIsHeldOnTheWordBefore) {
   pauses.b_pause_cost.pop_back();
   EXPECT_NE(test::error_of([&] { speech::dtw(A, B, {}, pauses); }).find("pause vectors"), std::string::npos);
 }
+
+TEST(Dtw, TheSlopeLimitKeepsASequenceFromPassingOverAStretchOfTheOther) {
+  // A holds a stretch (the 3s) that B lacks: unlimited, the path pairs all of it with B's last
+  // 0 or first 9; with runs of at most two rows it must spread it over B's frames.
+  const auto A = column({0, 0, 0, 3, 3, 3, 3, 9, 9, 9});
+  const auto B = column({0, 0, 0, 0, 0, 9, 9, 9, 9, 9});
+  auto longest_run = [](const speech::DtwPath& p) {
+    int best = 1, run = 1;
+    for (std::size_t s = 1; s < p.steps.size(); ++s) {
+      const bool straight = p.steps[s].first == p.steps[s - 1].first || p.steps[s].second == p.steps[s - 1].second;
+      run = straight ? run + 1 : 1;
+      best = std::max(best, run);
+    }
+    return best;  // cells in a row along one row or column
+  };
+  const speech::DtwPath plain = speech::dtw(A, B);
+  EXPECT_GE(longest_run(plain), 4);
+  speech::DtwOptions o;
+  o.max_run = 2;
+  const speech::DtwPath limited = speech::dtw(A, B, o);
+  EXPECT_LE(longest_run(limited), 2);
+  EXPECT_EQ(limited.steps.front(), std::make_pair(0, 0));
+  EXPECT_EQ(limited.steps.back(), std::make_pair(9, 9));
+  for (std::size_t s = 1; s < limited.steps.size(); ++s) {  // one cell at a time, never back
+    const int di = limited.steps[s].first - limited.steps[s - 1].first, dj = limited.steps[s].second - limited.steps[s - 1].second;
+    EXPECT_TRUE((di == 0 || di == 1) && (dj == 0 || dj == 1) && di + dj > 0) << s;
+  }
+  // Lengths the limit cannot join (more than twice apart) fall back on no path: an error.
+  EXPECT_NE(test::error_of([&] { speech::dtw(column({0, 1, 2}), column({0, 0, 1, 1, 1, 2, 2, 2}), o); }).find("slope"),
+            std::string::npos);
+}
