@@ -1,10 +1,10 @@
 #include "geometry/visible_faces.h"
 
-#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 
 #include "geometry/mesh_query.h"
+#include "geometry/normals.h"
 
 namespace facerig::geometry {
 
@@ -14,11 +14,11 @@ std::vector<bool> visible_faces(const MeshQuery& surface, const std::vector<Eige
   std::vector<bool> seen(std::size_t(F.rows()), false);
   if (V.rows() == 0) return seen;
   const double lift = 1e-4 * (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  const Eigen::MatrixXd N = face_normals(V, F);
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-    const Eigen::Vector3d cross = (b - a).cross(c - a);
-    if (cross.norm() == 0) continue;
-    const Eigen::Vector3d n = cross.normalized(), centre = (a + b + c) / 3 + lift * n;
+    const Eigen::Vector3d n = N.row(f).transpose();
+    if (n.squaredNorm() == 0) continue;  // degenerate
+    const Eigen::Vector3d centre = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3 + lift * n;
     for (const Eigen::Vector3d& view : views) {
       if (n.dot(view) < min_cos) continue;
       if (!surface.first_hit(centre, view)) {
@@ -38,7 +38,7 @@ std::vector<Eigen::Vector3d> scanner_views(const Eigen::Matrix3d& axes, const st
     for (double pitch : pitch_deg) {
       const double u = yaw * std::numbers::pi / 180, v = pitch * std::numbers::pi / 180;
       // Out of the face, turned towards +x by the yaw and towards +y by the pitch.
-      views.push_back((std::cos(v) * (std::cos(u) * z + std::sin(u) * x) + std::sin(v) * y).normalized());
+      views.push_back(std::cos(v) * (std::cos(u) * z + std::sin(u) * x) + std::sin(v) * y);  // unit: x, y, z orthonormal
     }
   return views;
 }

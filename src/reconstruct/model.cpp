@@ -169,9 +169,11 @@ ResampledMean resample_mean(const geometry::MeshQuery& surface, const Mesh& corr
 
 // The points of the convention that lie on an edge where the skin turns in, out of a
 // scanner's view: the lid margins and eye corners (28-35), the inner lip line (14-21).
-bool turns_in(int k) {
-  return (k >= landmarks::index_of("eye_outer_r") && k <= landmarks::index_of("eye_lower_l")) ||
-         (k >= landmarks::kContourCount && k < landmarks::kContourCount + landmarks::kMouthCount);
+std::vector<int> turning_in_points() {
+  std::vector<int> ids;
+  for (int k = landmarks::index_of("eye_outer_r"); k <= landmarks::index_of("eye_lower_l"); ++k) ids.push_back(k);
+  for (int k = landmarks::kContourCount; k < landmarks::kContourCount + landmarks::kMouthCount; ++k) ids.push_back(k);
+  return ids;
 }
 
 // The triangles of a face mesh that a scanner's cameras see (geometry/visible_faces.h), the
@@ -182,15 +184,17 @@ Mesh outer_skin(const Mesh& mesh, const landmarks::Landmarks& lm) {
   const std::vector<bool> seen =
       geometry::visible_faces(q, geometry::scanner_views(landmarks::face_axes(lm), {-60, -30, 0, 30, 60}, {-30, 0, 30}));
   // The eyelids' and the lips' inner sides stay (what lies within 0.1 h of such a point): those
-  // points lie where the skin turns in, and the template's eyes and mouth follow them. Without it, and
-  // with the eye openings filled like a scan's holes, sim-dev's ARKit eye shapes erred by a
-  // tenth of their size more (worst 0.29 -> 0.40 of the size on ict-s001, 0.48 -> 0.57 on ict-s003).
+  // points lie where the skin turns in, and the template's eyes and mouth follow them. Without
+  // it, sim-dev's ARKit eye shapes erred more (worst 0.289 -> 0.318 of the size on ict-s001,
+  // 0.478 -> 0.493 on ict-s003; with the eye openings also filled like a scan's holes, 0.40 and
+  // 0.57).
   const double h = landmarks::face_size(lm);
+  const std::vector<int> turning_in = turning_in_points();
   std::vector<bool> keep = seen;
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
     const Eigen::RowVector3d c = (mesh.V.row(mesh.F(f, 0)) + mesh.V.row(mesh.F(f, 1)) + mesh.V.row(mesh.F(f, 2))) / 3;
-    for (int k = 0; k < landmarks::kCount; ++k)
-      if (turns_in(k) && (c - lm[k]).norm() < 0.1 * h) keep[std::size_t(f)] = true;
+    for (int k : turning_in)
+      if ((c - lm[k]).norm() < 0.1 * h) keep[std::size_t(f)] = true;
   }
   Mesh out = mesh;
   Eigen::Index n = 0;

@@ -11,6 +11,13 @@ namespace facerig::speech {
 
 namespace {
 
+// Where each row's cells of the band [lo[i], hi[i]] begin in a flat array (#rows + 1).
+std::vector<std::size_t> band_offsets(const std::vector<int>& lo, const std::vector<int>& hi) {
+  std::vector<std::size_t> offset(lo.size() + 1, 0);
+  for (std::size_t i = 0; i < lo.size(); ++i) offset[i + 1] = offset[i] + std::size_t(hi[i] - lo[i] + 1);
+  return offset;
+}
+
 // The slope-constrained recursion (DtwOptions::max_run = K >= 2). A path arrives at (i, j) by a
 // diagonal step, or by a run: from (i - 1, j - k) diagonally into (i, j - k + 1), then along row
 // i to j (k = 2..K), or the same down column j; each cell's distance counted as in the
@@ -22,8 +29,7 @@ DtwPath dtw_constrained(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, cons
   const int n = int(A.rows()), m = int(B.rows());
   const bool with_pauses = !pauses.a_may_pause.empty();
   constexpr double inf = std::numeric_limits<double>::infinity();
-  std::vector<std::size_t> offset(std::size_t(n) + 1, 0);
-  for (int i = 0; i < n; ++i) offset[std::size_t(i) + 1] = offset[std::size_t(i)] + std::size_t(hi[std::size_t(i)] - lo[std::size_t(i)] + 1);
+  const std::vector<std::size_t> offset = band_offsets(lo, hi);
   // Moves: 0 diagonal; 1..K-1 a run of k = move + 1 along the row; K..2K-2 one down the column
   // (k = move - K + 2); 2K - 1 a held pause (one step along the row).
   std::vector<std::uint8_t> from(offset.back());
@@ -53,15 +59,17 @@ DtwPath dtw_constrained(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, cons
         best = at(D, i - 1, j - 1) + 2 * dij;
         double along = dij;  // the run's cells on row i after its diagonal entry
         for (int k = 2; k <= K && j - k + 1 >= l; ++k) {
-          const double c = at(D, i - 1, j - k) + 2 * at(d, i, j - k + 1) + along;
+          const double entry = at(d, i, j - k + 1);
+          const double c = at(D, i - 1, j - k) + 2 * entry + along;
           if (c < best) best = c, move = k - 1;
-          along += at(d, i, j - k + 1);
+          along += entry;
         }
         double down = dij;
         for (int k = 2; k <= K && i - k + 1 >= 0; ++k) {
-          const double c = at(D, i - k, j - 1) + 2 * at(d, i - k + 1, j) + down;
+          const double entry = at(d, i - k + 1, j);
+          const double c = at(D, i - k, j - 1) + 2 * entry + down;
           if (c < best) best = c, move = K + k - 2;
-          down += at(d, i - k + 1, j);
+          down += entry;
         }
         if (may_pause && j > l) {
           const double c = Di[std::size_t(j - 1 - l)] + std::min(dij, double(pauses.b_pause_cost[std::size_t(j)]));
@@ -116,8 +124,7 @@ DtwPath dtw(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, const DtwOptions
     hi[std::size_t(i)] = std::min(m - 1, int(std::ceil(c)) + w);
   }
   if (o.max_run >= 2) return dtw_constrained(A, B, lo, hi, o.max_run, pauses);
-  std::vector<std::size_t> offset(std::size_t(n) + 1, 0);
-  for (int i = 0; i < n; ++i) offset[std::size_t(i) + 1] = offset[std::size_t(i)] + std::size_t(hi[std::size_t(i)] - lo[std::size_t(i)] + 1);
+  const std::vector<std::size_t> offset = band_offsets(lo, hi);
   std::vector<std::uint8_t> from(offset.back());  // 0 diagonal, 1 from (i-1, j), 2 from (i, j-1)
   constexpr double inf = std::numeric_limits<double>::infinity();
   std::vector<double> prev(std::size_t(m), inf), cur(std::size_t(m), inf);

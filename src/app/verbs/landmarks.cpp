@@ -68,8 +68,9 @@ int run_landmarks_check(const CheckLandmarksArgs& a) {
 int run_landmarks_detect(const DetectLandmarksArgs& a) {
   check_units_option(a.units, "landmarks detect", /*allow_auto=*/true);
   // The model is read while the scan is read and its ray-casting structure built: an imported
-  // ICT-FaceKit model (107 modes, 13 MB) takes 0.26 s to read, a 75k-vertex scan and its BVH
-  // 0.1-0.15 s.
+  // ICT-FaceKit model (100 modes and 57 expressions, 13 MB) takes about 0.16 s to read
+  // (`facerig info` on it: 0.19 s, 0.03 s of which is starting the binary), a 75k-vertex scan
+  // and its BVH 0.1-0.15 s.
   auto model_read = std::async(std::launch::async, [&] { return read_template_model(a.model); });
   Mesh scan = io::read_mesh(a.scan, {.load_texture = a.use_texture});
   if (a.use_texture && (scan.texture.empty() || !scan.has_uv()))
