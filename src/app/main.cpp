@@ -158,6 +158,7 @@ int main(int argc, char** argv) {
   ak->add_flag("--accept-unsure", ark.accept_unsure, "--detect-landmarks: go on with points whose verdict is \"not sure\"");
   ak->add_option("--model", ark.model, "--detect-landmarks: the face model to fit; also the --source when it has ARKit's shapes");
   ak->add_option("--method", ark.method, "Transfer method: deformation, bbox, copy (facerig transfer)")->capture_default_str();
+  ak->add_option("--anchor-scale", ark.anchor_scale, "deformation: the anchor's size per axis (bbox) or uniform (facerig transfer)")->capture_default_str()->check(CLI::IsMember({"bbox", "uniform"}));
   ak->add_option("--units", ark.units, "Units of the face's mesh (mm cm dm m) when its file does not say; default: mm");
   ak->add_option("-o,--output", ark.out, "Rig to write (.glb): the 52 shapes in ARKit's order, then the face's own others, eyes_closed")->required();
   ak->add_option("--report", ark.report, "Write a JSON report (each ARKit shape's source, what is missing, the transfer, times)");
@@ -173,6 +174,7 @@ int main(int argc, char** argv) {
   tr->add_option("--method", tra.method, "deformation (Sumner & Popovic, anchored), bbox (the paper's eqs. 4-6), copy (the displacements as they are) or none (zero shapes, a baseline)")->capture_default_str();
   tr->add_option("--smoothing", tra.smoothing, "Low-pass strength for the base's shapes before transfer (0: as they are): the base's scan noise is not its expression")->capture_default_str()->check(CLI::NonNegativeNumber);
   tr->add_option("--anchor", tra.anchor, "deformation: each vertex's pull towards the base's displacement at the target's size (0: gradients alone)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  tr->add_option("--anchor-scale", tra.anchor_scale, "deformation: the target's size in the anchor, per axis from the bounding boxes (bbox, the paper's scaling) or one ratio of the centroid sizes (uniform)")->capture_default_str()->check(CLI::IsMember({"bbox", "uniform"}));
   tr->add_option("--units", tra.units, "Units of the --to mesh (mm cm dm m) when its file does not say; default: mm");
   tr->add_option("-o,--output", tra.out, "Rig to write (.glb)")->required();
   tr->add_option("--report", tra.report, "Write a JSON report (alignment, scales, each shape's roughness, times)");

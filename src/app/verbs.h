@@ -120,6 +120,7 @@ struct TransferArgs {
   std::filesystem::path model;
   std::string method = "deformation";
   double smoothing = transfer::TransferOptions{}.smoothing, anchor = transfer::TransferOptions{}.anchor;
+  std::string anchor_scale = "bbox";
   std::string units;  // of the --to mesh when its file does not say
   bool quiet = false;
 };
@@ -128,7 +129,9 @@ int run_transfer(const TransferArgs& args);
 struct ArkitArgs {
   std::filesystem::path face, out, report, landmarks, source, model;
   bool detect_landmarks = false, accept_unsure = false;
-  std::string method = "deformation";
+  // uniform: ICT's ARKit shapes are one offset on every identity, and on sim-dev's ICT people
+  // (identity + ICT deltas) per-axis scaling raised ict-s002's mean error ratio 0.105 -> 0.163.
+  std::string method = "deformation", anchor_scale = "uniform";
   std::string units;
   bool quiet = false;
 };

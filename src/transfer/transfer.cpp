@@ -25,6 +25,12 @@ Method parse_method(const std::string& text) {
   throw Error("unknown transfer method \"" + text + "\": use deformation, bbox, copy or none");
 }
 
+TransferOptions::AnchorScale parse_anchor_scale(const std::string& text) {
+  if (text == "bbox") return TransferOptions::AnchorScale::bbox;
+  if (text == "uniform") return TransferOptions::AnchorScale::uniform;
+  throw Error("unknown anchor scale \"" + text + "\": use bbox or uniform");
+}
+
 namespace {
 
 // Sumner & Popovic's frame of a triangle: two edges and the scaled normal as columns.
@@ -43,7 +49,8 @@ Eigen::Matrix3d triangle_frame(const Eigen::MatrixXd& V, const Eigen::MatrixXi& 
 // base B): the displacements, in the base frame.
 std::vector<Eigen::MatrixXd> deformation_transfer(const Eigen::MatrixXd& B, const Eigen::MatrixXi& F,
                                                   const Eigen::MatrixXd& Ta, const std::vector<MorphTarget>& shapes,
-                                                  double size_ratio, double anchor, nlohmann::ordered_json& report) {
+                                                  const Eigen::RowVector3d& scale, double anchor,
+                                                  nlohmann::ordered_json& report) {
   // Deformation transfer. Unknown: the displacement d (#V by 3) of the aligned target.
   // Energy: sum over triangles and their three edges (i, j) of |d_j - d_i - g_ij|^2 with
   // g_ij = (Q_t - I)(x_j - x_i), x the aligned target: the edges of the deformed target
@@ -78,8 +85,8 @@ std::vector<Eigen::MatrixXd> deformation_transfer(const Eigen::MatrixXd& B, cons
       trip.emplace_back(i, j, -wt);
       trip.emplace_back(j, i, -wt);
     }
-  // The anchor: anchor * |d_i - s D_i|^2 at every vertex, s D the base's displacement at the
-  // target's size. The edge terms leave the field's low frequencies (a drift integrated along
+  // The anchor: anchor * |d_i - S D_i|^2 at every vertex, S D the base's displacement at the
+  // target's size (per axis, the bounding boxes' ratios; or the centroid sizes'). The edge terms leave the field's low frequencies (a drift integrated along
   // the lips, translation) nearly free; the anchor holds those, the gradients keep the local
   // adaptation. Both terms agree on the base and on scaled, turned copies: still exact there.
   // Without it the energy ignores translation: a penalty on d_0 picks one solution (it does not
@@ -112,11 +119,12 @@ std::vector<Eigen::MatrixXd> deformation_transfer(const Eigen::MatrixXd& B, cons
         rhs.row(i) -= g;
       }
     }
-    if (anchor > 0) rhs += anchor * size_ratio * sh.D;
+    const Eigen::MatrixXd sD = (sh.D.array().rowwise() * scale.array()).matrix();
+    if (anchor > 0) rhs += anchor * sD;
     Eigen::MatrixXd d = solver.solve(rhs);
     if (anchor == 0) {
       // Translation: the stable region moves as the base's does, at the target's size.
-      const Eigen::RowVector3d want = size_ratio * (w.transpose() * sh.D) / W;
+      const Eigen::RowVector3d want = (w.transpose() * sD) / W;
       const Eigen::RowVector3d have = (w.transpose() * d) / W;
       d.rowwise() += want - have;
     }
@@ -186,15 +194,19 @@ TransferResult transfer_shapes(const rig::Rig& base, const Mesh& target, const T
 
   // 2. The shapes on the target, in the base's frame and units.
   std::vector<Eigen::MatrixXd> moved;
+  const auto bt = bounds(Ta), bb = bounds(B);
+  Eigen::RowVector3d bbox_scale;
+  for (int k = 0; k < 3; ++k) bbox_scale[k] = (bt(1, k) - bt(0, k)) / std::max(bb(1, k) - bb(0, k), 1e-300);
   if (method == Method::bbox || method == Method::copy) {
-    const auto bt = bounds(Ta), bb = bounds(B);
-    Eigen::RowVector3d s = Eigen::RowVector3d::Ones();
-    if (method == Method::bbox)
-      for (int k = 0; k < 3; ++k) s[k] = (bt(1, k) - bt(0, k)) / std::max(bb(1, k) - bb(0, k), 1e-300);
+    const Eigen::RowVector3d s = method == Method::bbox ? bbox_scale : Eigen::RowVector3d::Ones();
     out.report["bbox_scale"] = {s[0], s[1], s[2]};
     for (const auto& sh : shapes) moved.push_back((sh.D.array().rowwise() * s.array()).matrix());
   } else {
-    moved = deformation_transfer(B, F, Ta, shapes, size_ratio, options.anchor, out.report);
+    // The anchor's size: the paper's per-axis scaling, or one ratio (TransferOptions::anchor_scale).
+    const bool per_axis = options.anchor_scale == TransferOptions::AnchorScale::bbox;
+    const Eigen::RowVector3d s = per_axis ? bbox_scale : Eigen::RowVector3d::Constant(size_ratio);
+    out.report["anchor_scale"] = {{"kind", per_axis ? "bbox" : "uniform"}, {"scale", {s[0], s[1], s[2]}}};
+    moved = deformation_transfer(B, F, Ta, shapes, s, options.anchor, out.report);
   }
 
   // 3. Back into the target's frame and units; the roughness of each shape for the report.

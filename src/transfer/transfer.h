@@ -38,7 +38,18 @@ struct TransferOptions {
   /// the jaw line): with a perfect base rig they added 0.53 mm on an ICT pair where the anchored
   /// solve adds 0.29 (bbox 0.30); 0.1 to 1 give the same within 0.002 mm on real rigs.
   double anchor = 0.3;
+  /// deformation: the size s of the anchor's pull, the base's displacement scaled per axis by
+  /// the bounding boxes' ratios (bbox: the paper's scaling, equations 4-6) or uniformly by the
+  /// centroid sizes' ratio (uniform). The gradients keep the local adaptation either way; the
+  /// anchor decides the low frequencies. Same-intensity pairs (docs/transfer.md, 24 shapes):
+  /// uniform was above the paper's bbox on 3 shapes (by 0.04-0.14 mm), bbox on none, at 1.356
+  /// against 1.335 mm mean. Both exact on the base and on scaled, turned copies of it.
+  enum class AnchorScale { bbox, uniform };
+  AnchorScale anchor_scale = AnchorScale::bbox;
 };
+
+/// "bbox", "uniform"; throws naming the accepted ones.
+TransferOptions::AnchorScale parse_anchor_scale(const std::string& text);
 
 struct TransferResult {
   std::vector<MorphTarget> shapes;  // one per base shape, in the target's frame and units
@@ -53,8 +64,9 @@ struct TransferResult {
 ///      deformation: for every triangle the base shape's deformation gradient
 ///      Q = [e1' e2' n'] [e1 e2 n]^-1 (Sumner's fourth vertex) is applied to the target's own
 ///      edges, and the displacement d minimising, over all three edges of every triangle,
-///      |d_j - d_i - (Q - I)(x_j - x_i)|^2 plus anchor * |d_i - s D_i|^2 per vertex is solved
-///      for (one sparse Cholesky factorisation for all shapes), s the centroid-size ratio;
+///      |d_j - d_i - (Q - I)(x_j - x_i)|^2 plus anchor * |d_i - S D_i|^2 per vertex is solved
+///      for (one sparse Cholesky factorisation for all shapes), S the bounding boxes' per-axis
+///      ratios (options.anchor_scale; or the centroid-size ratio);
 ///   3. turned back into the target's frame and units, with each shape's roughness (mean
 ///      |L d| in mm, L the uniform Laplacian: geometry/laplacian.h) in the report for the
 ///      base's shape, the smoothed one and the transferred one.

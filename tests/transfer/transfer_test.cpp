@@ -1,5 +1,6 @@
 // Transfer: exact on the base itself and on a scaled, rotated copy (both methods, with the
-// base's shapes as they are and low-passed); the base's noise does not reach the result; a raw
+// base's shapes as they are and low-passed); the base's noise does not reach the result; the
+// anchor's size per axis (bbox) or uniform; a raw
 // scan goes through correspondence and keeps its texture; a rig keeps its own shapes.
 #include <gtest/gtest.h>
 
@@ -7,6 +8,7 @@
 
 #include <random>
 
+#include "core/error.h"
 #include "geometry/laplacian.h"
 #include "geometry/smooth_field.h"
 #include "io/mesh_io.h"
@@ -110,6 +112,31 @@ TEST(Transfer, DeformationLeavesStillWhatTheShapeDoesNotMove) {
     if (b.neutral.V(i, 1) > chin_y + 80) top = std::max(top, t.shapes[0].D.row(i).norm());
   EXPECT_LT(top, 0.05);  // mm
   EXPECT_GT(t.shapes[0].D.rowwise().norm().maxCoeff(), 2.0);
+}
+
+TEST(Transfer, TheAnchorScalesEachAxisByTheBoundingBoxes) {
+  // A shape that moves every vertex alike (1, 2, 3) mm has no deformation gradient, so the anchor
+  // alone decides its size: onto a face 1.2x as wide, per axis (bbox) it becomes (1.2, 2, 3), the
+  // paper's scaling; with one ratio of the centroid sizes (uniform) every axis grows alike.
+  rig::Rig b = test::sample_rig();
+  b.shapes = {{"move", Eigen::MatrixXd::Zero(b.neutral.V.rows(), 3).rowwise() + Eigen::RowVector3d(1, 2, 3)}};
+  Mesh wide = b.neutral;
+  wide.V.col(0) *= 1.2;
+  transfer::TransferOptions o;
+  const auto per_axis = transfer::transfer_shapes(b, wide, o);
+  const Eigen::RowVector3d d = per_axis.shapes[0].D.colwise().mean();
+  EXPECT_NEAR(d[0], 1.2, 0.01);
+  EXPECT_NEAR(d[1], 2.0, 0.01);
+  EXPECT_NEAR(d[2], 3.0, 0.01);
+  EXPECT_LT((per_axis.shapes[0].D.rowwise() - d).rowwise().norm().maxCoeff(), 0.01);  // still one translation
+  EXPECT_EQ(per_axis.report["anchor_scale"]["kind"], "bbox");
+  o.anchor_scale = transfer::TransferOptions::AnchorScale::uniform;
+  const Eigen::RowVector3d u = transfer::transfer_shapes(b, wide, o).shapes[0].D.colwise().mean();
+  const double s = u[1] / 2.0;
+  EXPECT_GT(s, 1.03);  // the centroid sizes' ratio of a face 1.2x as wide
+  EXPECT_NEAR(u[0], s, 0.01);
+  EXPECT_NEAR(u[2], 3 * s, 0.01);
+  EXPECT_THROW(transfer::parse_anchor_scale("per-axis"), Error);
 }
 
 TEST(TransferCli, ScanWithLandmarksAndRigTargets) {

@@ -34,6 +34,7 @@ int run_arkit(const ArkitArgs& a) {
                                      base.neutral, "arkit");
   transfer::TransferOptions options;
   options.method = transfer::parse_method(a.method);
+  options.anchor_scale = transfer::parse_anchor_scale(a.anchor_scale);
   transfer::TransferResult t =
       naming_file(a.face, [&] { return transfer::transfer_shapes(base, face.rig.neutral, options); });
 

@@ -20,6 +20,7 @@ int run_transfer(const TransferArgs& a) {
   options.method = transfer::parse_method(a.method);
   options.smoothing = a.smoothing;
   options.anchor = a.anchor;
+  options.anchor_scale = transfer::parse_anchor_scale(a.anchor_scale);
   const rig::Rig base = rig::read_rig(a.base);
   if (base.shapes.empty()) throw file_error(a.base, "has no shapes to transfer");
   TargetFace face = read_target_face({a.to, a.landmarks, a.detect_landmarks, a.model, a.accept_unsure, a.units, a.out},
