@@ -158,6 +158,7 @@ int main(int argc, char** argv) {
   ak->add_flag("--accept-unsure", ark.accept_unsure, "--detect-landmarks: go on with points whose verdict is \"not sure\"");
   ak->add_option("--model", ark.model, "--detect-landmarks: the face model to fit; also the --source when it has ARKit's shapes");
   ak->add_option("--method", ark.method, "Transfer method: deformation, bbox, copy (facerig transfer)")->capture_default_str();
+  ak->add_option("--smoothing", ark.smoothing, "Low-pass strength for the source's shapes (facerig transfer --smoothing; less here: a model's shapes carry no scan noise)")->capture_default_str()->check(CLI::NonNegativeNumber);
   ak->add_option("--anchor-scale", ark.anchor_scale, "deformation: the anchor's size per axis (bbox) or uniform (facerig transfer)")->capture_default_str()->check(CLI::IsMember({"bbox", "uniform"}));
   ak->add_option("--units", ark.units, "Units of the face's mesh (mm cm dm m) when its file does not say; default: mm");
   ak->add_option("-o,--output", ark.out, "Rig to write (.glb): the 52 shapes in ARKit's order, then the face's own others, eyes_closed")->required();

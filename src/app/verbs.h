@@ -132,6 +132,10 @@ struct ArkitArgs {
   // uniform: ICT's ARKit shapes are one offset on every identity, and on sim-dev's ICT people
   // (identity + ICT deltas) per-axis scaling raised ict-s002's mean error ratio 0.105 -> 0.163.
   std::string method = "deformation", anchor_scale = "uniform";
+  // ICT's shapes are the model's own, not a capture's: no scan noise to low-pass, only the
+  // resampling's. On sim-dev's ICT people mu 10 against transfer's 60: mean error ratio over the
+  // 51 shapes 0.120 / 0.105 / 0.147 -> 0.109 / 0.096 / 0.139, ict-s003 48 -> 49 within 0.35.
+  double smoothing = 10;
   std::string units;
   bool quiet = false;
 };

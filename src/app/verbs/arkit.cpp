@@ -35,6 +35,7 @@ int run_arkit(const ArkitArgs& a) {
   transfer::TransferOptions options;
   options.method = transfer::parse_method(a.method);
   options.anchor_scale = transfer::parse_anchor_scale(a.anchor_scale);
+  options.smoothing = a.smoothing;
   transfer::TransferResult t =
       naming_file(a.face, [&] { return transfer::transfer_shapes(base, face.rig.neutral, options); });
 
