@@ -538,26 +538,30 @@ std::vector<FitState> coarse_starts(const ScanAxes& ax, const ModelReference& re
 // more for the best dozen (independent: in parallel). The size stays: the units, or the size
 // tried (ICP with a free scale shrinks the face). Returns the starts ranked, best first.
 std::vector<std::size_t> coarse_search(std::vector<FitState>& starts, const ScanView& view, const Eigen::MatrixXd& coarse_V,
-                                       double h_model, double unit) {
-  auto rigid_icp = [&](FitState& st, int rounds) {
+                                       double h_model, double unit, int thin) {
+  thin = std::max(1, thin);
+  // The first rounds, for every start, on every `thin`-th point: they only rank the starts.
+  Eigen::MatrixXd thin_V(Eigen::Index((coarse_V.rows() + thin - 1) / thin), 3);
+  for (Eigen::Index i = 0; i < thin_V.rows(); ++i) thin_V.row(i) = coarse_V.row(i * thin);
+  auto rigid_icp = [&](FitState& st, int rounds, const Eigen::MatrixXd& pts) {
     for (int it = 0; it < rounds; ++it) {
       const double s_now = st.T.scale;
-      const Matches m = match_vertices(view, st.T.apply(coarse_V), 0.25 * h_model * s_now, s_now);
+      const Matches m = match_vertices(view, st.T.apply(pts), 0.25 * h_model * s_now, s_now);
       if (m.row.size() < 50) {
         st.score = 1e300;
         return;
       }
       st.score = m.score / s_now * unit;  // in the units' terms, comparable across sizes
-      st.T = align::weighted_procrustes(s_now * rows_of(coarse_V, m.row), m.target, {}, false);
+      st.T = align::weighted_procrustes(s_now * rows_of(pts, m.row), m.target, {}, false);
       st.T.scale = s_now;
     }
   };
-  tbb::parallel_for(std::size_t(0), starts.size(), [&](std::size_t i) { rigid_icp(starts[i], 4); });
+  tbb::parallel_for(std::size_t(0), starts.size(), [&](std::size_t i) { rigid_icp(starts[i], 4, thin_V); });
   auto score_of = [](const FitState& st) { return st.score; };
   {
     std::vector<std::size_t> rank = ranked(starts, score_of);
     rank.resize(std::min<std::size_t>(rank.size(), 12));
-    tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) { rigid_icp(starts[rank[i]], 6); });
+    tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) { rigid_icp(starts[rank[i]], 6, coarse_V); });
   }
   return ranked(starts, score_of);
 }
@@ -770,7 +774,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
     const std::vector<FitState> more = coarse_starts(piece_axes, ref, unit, o.estimate_scale, K);
     starts.insert(starts.end(), more.begin(), more.end());
   }
-  const std::vector<std::size_t> order = coarse_search(starts, view, coarse_sm.mean, ref.h, unit);
+  const std::vector<std::size_t> order = coarse_search(starts, view, coarse_sm.mean, ref.h, unit, o.coarse_thin);
   r.ms_phase[1] = since();
   if (starts[order[0]].score > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");
   for (auto& st : starts) st.unit = st.T.scale;  // each start's size (the units', unless searched for)

@@ -23,6 +23,10 @@ struct DetectOptions {
   double sigma_mm = 2.0;    // scan-to-model noise against the model's prior (larger: closer to the mean)
   double expression_l1 = 1.0;  // a Laplace prior on the expression weights, so few act at once (0: none)
   int sample_step = 3;      // every n-th template vertex drives the fit
+  // The coarse search's first rounds (every start, rigid ICP on the mean face) use every n-th of
+  // its points; the best dozen go on with all. On sim-dev's 64 detections with 3: the
+  // own-model mean 0.997 -> 0.992 mm, every verdict the same, the coarse search 215 -> 109 ms.
+  int coarse_thin = 3;
   bool estimate_scale = false;  // the scan's units are unknown: its size is searched for too
 };
 
