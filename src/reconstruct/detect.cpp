@@ -765,6 +765,9 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   else r.units_scale = unit;
   const SampledModel sm = sample_model(mean, modes, K_id, o.sample_step);
   const SampledModel coarse_sm = sm.every(4);  // the coarse search and the short fits need far fewer points
+  // The candidates' short fits only choose which go to the end: fewer points on both sides.
+  const std::size_t short_step = std::size_t(std::max(1, o.candidate_step));
+  const SampledModel short_sm = sm.every(short_step);
 
   std::vector<FitState> starts = coarse_starts(axes, ref, unit, o.estimate_scale, K);
   // The face's own piece may be turned from the whole scan (shoulders): its axes start too,
@@ -783,7 +786,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   const double scale_sigma = o.estimate_scale ? 0.3 : 0.1;  // a size searched for on a grid is known more loosely
   const FitSettings settings{o.sigma_mm, ref.h, scale_sigma, o.expression_l1};
   tbb::parallel_for(std::size_t(0), candidates.size(), [&](std::size_t i) {
-    fit_joint(candidates[i], view, coarse_sm, o.candidate_iterations, 4, settings);
+    fit_joint(candidates[i], view, short_sm, o.candidate_iterations, short_step, settings);
   });
   // The best few are fitted to the end (in parallel), and the closest fit wins.
   std::vector<std::size_t> rank = ranked(candidates, model_score);

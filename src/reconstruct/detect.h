@@ -18,6 +18,11 @@ struct DetectOptions {
   int iterations = 30;      // Gauss-Newton rounds of the final fit
   int candidates = 3;       // distinct coarse poses given a short fit (each also moved up and down)
   int candidate_iterations = 8;
+  // The candidates' short fits use every n-th of the sampled model vertices and every n-th scan
+  // sample: they only choose the finalists. On sim-dev's 64 detections 8 (against 4 before):
+  // every verdict the same, own-model mean 0.992 -> 0.973 mm (some scans better, some worse
+  // by up to 0.34), the candidates' phase about 46 % faster.
+  int candidate_step = 8;
   int finalists = 2;        // the best candidates fitted to the end
   int max_modes = -1;       // shape modes used (-1: all)
   double sigma_mm = 2.0;    // scan-to-model noise against the model's prior (larger: closer to the mean)
