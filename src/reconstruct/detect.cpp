@@ -537,12 +537,10 @@ std::vector<FitState> coarse_starts(const ScanAxes& ax, const ModelReference& re
 // A few rounds of rigid ICP on the mean face against the scan's vertices for every start, then
 // more for the best dozen (independent: in parallel). The size stays: the units, or the size
 // tried (ICP with a free scale shrinks the face). Returns the starts ranked, best first.
-std::vector<std::size_t> coarse_search(std::vector<FitState>& starts, const ScanView& view, const Eigen::MatrixXd& coarse_V,
-                                       double h_model, double unit, int thin) {
-  thin = std::max(1, thin);
-  // The first rounds, for every start, on every `thin`-th point: they only rank the starts.
-  Eigen::MatrixXd thin_V(Eigen::Index((coarse_V.rows() + thin - 1) / thin), 3);
-  for (Eigen::Index i = 0; i < thin_V.rows(); ++i) thin_V.row(i) = coarse_V.row(i * thin);
+// The first rounds, which only rank the starts, use `rank_V` (fewer points); the best dozen go on
+// with `coarse_V`.
+std::vector<std::size_t> coarse_search(std::vector<FitState>& starts, const ScanView& view, const Eigen::MatrixXd& rank_V,
+                                       const Eigen::MatrixXd& coarse_V, double h_model, double unit) {
   auto rigid_icp = [&](FitState& st, int rounds, const Eigen::MatrixXd& pts) {
     for (int it = 0; it < rounds; ++it) {
       const double s_now = st.T.scale;
@@ -556,7 +554,7 @@ std::vector<std::size_t> coarse_search(std::vector<FitState>& starts, const Scan
       st.T.scale = s_now;
     }
   };
-  tbb::parallel_for(std::size_t(0), starts.size(), [&](std::size_t i) { rigid_icp(starts[i], 4, thin_V); });
+  tbb::parallel_for(std::size_t(0), starts.size(), [&](std::size_t i) { rigid_icp(starts[i], 4, rank_V); });
   auto score_of = [](const FitState& st) { return st.score; };
   {
     std::vector<std::size_t> rank = ranked(starts, score_of);
@@ -764,8 +762,10 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   if (o.estimate_scale) unit = unit_from_spread(axes, mean, source);
   else r.units_scale = unit;
   const SampledModel sm = sample_model(mean, modes, K_id, o.sample_step);
-  const SampledModel coarse_sm = sm.every(4);  // the coarse search and the short fits need far fewer points
-  // The candidates' short fits only choose which go to the end: fewer points on both sides.
+  // The coarse search needs far fewer points, and its first rounds fewer still; the candidates'
+  // short fits only choose which go to the end: fewer points on both sides.
+  const SampledModel coarse_sm = sm.every(4);
+  const Eigen::MatrixXd rank_V = sm.every(4 * std::size_t(std::max(1, o.coarse_thin))).mean;
   const std::size_t short_step = std::size_t(std::max(1, o.candidate_step));
   const SampledModel short_sm = sm.every(short_step);
 
@@ -777,7 +777,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
     const std::vector<FitState> more = coarse_starts(piece_axes, ref, unit, o.estimate_scale, K);
     starts.insert(starts.end(), more.begin(), more.end());
   }
-  const std::vector<std::size_t> order = coarse_search(starts, view, coarse_sm.mean, ref.h, unit, o.coarse_thin);
+  const std::vector<std::size_t> order = coarse_search(starts, view, rank_V, coarse_sm.mean, ref.h, unit);
   r.ms_phase[1] = since();
   if (starts[order[0]].score > 1e299) throw Error(source + ": no pose of the face model fits the scan (is it a face, and in known units?)");
   for (auto& st : starts) st.unit = st.T.scale;  // each start's size (the units', unless searched for)
