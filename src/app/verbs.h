@@ -120,7 +120,7 @@ struct TransferArgs {
   std::filesystem::path model;
   std::string method = "deformation";
   double smoothing = transfer::TransferOptions{}.smoothing, anchor = transfer::TransferOptions{}.anchor;
-  std::string anchor_scale = "bbox";
+  std::string anchor_scale = transfer::anchor_scale_name(transfer::TransferOptions{}.anchor_scale);
   std::string units;  // of the --to mesh when its file does not say
   bool quiet = false;
 };
@@ -130,8 +130,9 @@ struct ArkitArgs {
   std::filesystem::path face, out, report, landmarks, source, model;
   bool detect_landmarks = false, accept_unsure = false;
   // uniform: ICT's ARKit shapes are one offset on every identity, and on sim-dev's ICT people
-  // (identity + ICT deltas) per-axis scaling raised ict-s002's mean error ratio 0.105 -> 0.163.
-  std::string method = "deformation", anchor_scale = "uniform";
+  // (identity + ICT deltas) per-axis scaling raised ict-s002's mean error ratio 0.105 -> 0.163 (at mu 60).
+  std::string method = "deformation";
+  std::string anchor_scale = transfer::anchor_scale_name(transfer::TransferOptions::AnchorScale::uniform);
   // ICT's shapes are the model's own, not a capture's: no scan noise to low-pass, only the
   // resampling's. On sim-dev's ICT people mu 10 against transfer's 60: mean error ratio over the
   // 51 shapes 0.120 / 0.105 / 0.147 -> 0.109 / 0.096 / 0.139, ict-s003 48 -> 49 within 0.35.

@@ -31,6 +31,10 @@ TransferOptions::AnchorScale parse_anchor_scale(const std::string& text) {
   throw Error("unknown anchor scale \"" + text + "\": use bbox or uniform");
 }
 
+std::string anchor_scale_name(TransferOptions::AnchorScale scale) {
+  return scale == TransferOptions::AnchorScale::bbox ? "bbox" : "uniform";
+}
+
 namespace {
 
 // Sumner & Popovic's frame of a triangle: two edges and the scaled normal as columns.
@@ -86,8 +90,8 @@ std::vector<Eigen::MatrixXd> deformation_transfer(const Eigen::MatrixXd& B, cons
       trip.emplace_back(j, i, -wt);
     }
   // The anchor: anchor * |d_i - S D_i|^2 at every vertex, S D the base's displacement at the
-  // target's size (per axis, the bounding boxes' ratios; or the centroid sizes'). The edge terms leave the field's low frequencies (a drift integrated along
-  // the lips, translation) nearly free; the anchor holds those, the gradients keep the local
+  // target's size (per axis, the bounding boxes' ratios; or the centroid sizes'). The edge terms
+  // leave the field's low frequencies (a drift integrated along the lips, translation) nearly free; the anchor holds those, the gradients keep the local
   // adaptation. Both terms agree on the base and on scaled, turned copies: still exact there.
   // Without it the energy ignores translation: a penalty on d_0 picks one solution (it does not
   // move the minimum, every edge term is translation-free); the shift below sets the real one.
@@ -205,7 +209,7 @@ TransferResult transfer_shapes(const rig::Rig& base, const Mesh& target, const T
     // The anchor's size: the paper's per-axis scaling, or one ratio (TransferOptions::anchor_scale).
     const bool per_axis = options.anchor_scale == TransferOptions::AnchorScale::bbox;
     const Eigen::RowVector3d s = per_axis ? bbox_scale : Eigen::RowVector3d::Constant(size_ratio);
-    out.report["anchor_scale"] = {{"kind", per_axis ? "bbox" : "uniform"}, {"scale", {s[0], s[1], s[2]}}};
+    out.report["anchor_scale"] = {{"kind", anchor_scale_name(options.anchor_scale)}, {"scale", {s[0], s[1], s[2]}}};
     moved = deformation_transfer(B, F, Ta, shapes, s, options.anchor, out.report);
   }
 

@@ -48,8 +48,9 @@ struct TransferOptions {
   AnchorScale anchor_scale = AnchorScale::bbox;
 };
 
-/// "bbox", "uniform"; throws naming the accepted ones.
+/// "bbox", "uniform"; throws naming the accepted ones. anchor_scale_name is its inverse.
 TransferOptions::AnchorScale parse_anchor_scale(const std::string& text);
+std::string anchor_scale_name(TransferOptions::AnchorScale scale);
 
 struct TransferResult {
   std::vector<MorphTarget> shapes;  // one per base shape, in the target's frame and units

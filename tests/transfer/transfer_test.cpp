@@ -137,6 +137,8 @@ TEST(Transfer, TheAnchorScalesEachAxisByTheBoundingBoxes) {
   EXPECT_NEAR(u[0], s, 0.01);
   EXPECT_NEAR(u[2], 3 * s, 0.01);
   EXPECT_THROW(transfer::parse_anchor_scale("per-axis"), Error);
+  for (auto k : {transfer::TransferOptions::AnchorScale::bbox, transfer::TransferOptions::AnchorScale::uniform})
+    EXPECT_EQ(transfer::parse_anchor_scale(transfer::anchor_scale_name(k)), k);
 }
 
 TEST(TransferCli, ScanWithLandmarksAndRigTargets) {
