@@ -1,7 +1,8 @@
 """Detection runs side by side: for each sim-dev scan detected with the model that made the person
 (OUT/<subject>-<expression>-<model>.err.json, as tools/eval-detect-verdict.sh writes them), the
 mean / worst error over the points the scanner saw, one column per run; then each run's mean over
-those scans and the mean error of every constructed point (landmarks-48.md's rule points).
+those scans, the mean over every detection in the folder (all 48 points, the other model and the
+real person included), and the mean error of every constructed point (landmarks-48.md's rule points).
 
 usage: detect_compare.py RUN_DIR [RUN_DIR ...]
 """
@@ -37,6 +38,11 @@ def main():
             row += f"  {np.mean(errors):5.2f} / {max(errors):4.1f}"
         print(row)
     print(f"{'mean over ' + str(len(means[runs[0]])) + ' scans':26s}" + "".join(f"  {np.mean(means[d]):5.3f}       " for d in runs))
+    # Every detection of the runs (both models, the real person too), each by its file's mean
+    # over all 48 points.
+    every = sorted(os.path.basename(f) for f in glob.glob(os.path.join(runs[0], "*.err.json")))
+    print(f"{'every point, ' + str(len(every)) + ' runs':26s}" +
+          "".join(f"  {np.mean([json.load(open(os.path.join(d, f)))['mean'] for f in every]):5.3f}       " for d in runs))
     for n in constructed:
         print(f"{n:26s}" + "".join(f"  {np.mean(per_point[d][n]):5.2f}        " for d in runs))
 
