@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -564,6 +565,9 @@ std::vector<std::size_t> coarse_search(std::vector<FitState>& starts, const Scan
   return ranked(starts, score_of);
 }
 
+constexpr std::array<double, 5> kShift{0.0, 0.06, -0.06, 0.12, -0.12};  // up the face, x h
+constexpr std::size_t kShifts = kShift.size();
+
 // The best distinct starts (apart in place, turn or size), each also moved a little up and
 // down the face (the mean face may sit too high or low on a face of other proportions): the
 // candidates for a short joint fit.
@@ -571,20 +575,52 @@ std::vector<FitState> distinct_candidates(const std::vector<FitState>& starts, c
                                           const ModelReference& ref, int wanted) {
   std::vector<FitState> candidates;
   for (std::size_t i : order) {
-    if (starts[i].score > 1e299 || candidates.size() >= std::size_t(5 * std::max(1, wanted))) break;
+    if (starts[i].score > 1e299 || candidates.size() >= kShifts * std::size_t(std::max(1, wanted))) break;
     bool distinct = true;
     for (const auto& c : candidates)
       distinct = distinct && ((c.T.t - starts[i].T.t).norm() > 0.05 * ref.h * c.unit || (c.T.R.transpose() * starts[i].T.R).trace() < 2.9 ||
                               std::abs(std::log(c.unit / starts[i].unit)) > 0.1);
     if (!distinct) continue;
     const Eigen::Vector3d up = starts[i].T.R * ref.frame.axes.col(1);
-    for (double shift : {0.0, 0.06, -0.06, 0.12, -0.12}) {
+    for (double shift : kShift) {
       FitState c = starts[i];
       c.T.t += shift * ref.h * c.unit * up;
       candidates.push_back(c);
     }
   }
   return candidates;
+}
+
+// The expression that opens the jaw: the one that moves the chin (iBUG 9) the farthest down the
+// face, if any moves it by a twentieth of the face (h) at least (ICT's jawOpen, the Surrey model's
+// surprise). Its column among the fit's unknowns (K_id + j), or -1.
+int jaw_expression(const FaceModel& model, const ModelReference& ref, int K_id) {
+  using landmarks::ibug::ibug_index;
+  const auto& chin = ref.layout[ibug_index(landmarks::ibug::kChin)];
+  int best = -1;
+  double lowest = -0.05 * ref.h;
+  for (std::size_t j = 0; j < model.expressions.size(); ++j) {
+    const double down = chin->on(model.expressions[j].D, model.mean.F).dot(ref.frame.axes.col(1));
+    if (down < lowest) lowest = down, best = K_id + int(j);
+  }
+  return best;
+}
+
+// A mouth open wide is a minimum the fit cannot climb out of from a closed one: the closed lips
+// bridge the scan's mouth hole at no cost (a model vertex over a hole matches nothing) and the
+// shape modes stretch the chin down to the scan's (sim-dev ict-s002 surprise: the model's lower
+// lip on the scan's upper lip, 30 mm off). So the best candidates after their short fits are
+// each tried again from their start with the jaw open at `weight`: a twin, given the same short
+// fit, that competes with the rest for the final fits.
+std::vector<FitState> open_jaw_twins(const std::vector<FitState>& candidates, const std::vector<std::size_t>& rank,
+                                     std::size_t count, int jaw, double weight) {
+  std::vector<FitState> twins;
+  if (jaw < 0 || weight <= 0) return twins;
+  for (std::size_t i = 0; i < std::min(count, rank.size()); ++i) {
+    twins.push_back(candidates[rank[i]]);
+    twins.back().c[jaw] = weight;
+  }
+  return twins;
 }
 
 // Each candidate's fit works in the size it assumes; scores compare in model units.
@@ -785,12 +821,25 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   std::vector<FitState> candidates = distinct_candidates(starts, order, ref, o.candidates);
   const double scale_sigma = o.estimate_scale ? 0.3 : 0.1;  // a size searched for on a grid is known more loosely
   const FitSettings settings{o.sigma_mm, ref.h, scale_sigma, o.expression_l1};
+  const std::vector<FitState> unfitted = candidates;
   tbb::parallel_for(std::size_t(0), candidates.size(), [&](std::size_t i) {
     fit_joint(candidates[i], view, short_sm, o.candidate_iterations, short_step, settings);
   });
   // The best few are fitted to the end (in parallel), and the closest fit wins.
   std::vector<std::size_t> rank = ranked(candidates, model_score);
-  rank.resize(std::min<std::size_t>(rank.size(), std::size_t(std::max(1, o.finalists))));
+  const std::size_t n_finalists = std::size_t(std::max(1, o.finalists));
+  const int jaw = jaw_expression(model, ref, K_id);
+  if (jaw >= 0 && o.open_jaw > 0) r.jaw_expression = model.expressions[std::size_t(jaw - K_id)].name;
+  const std::vector<FitState> twins = open_jaw_twins(unfitted, rank, n_finalists, jaw, o.open_jaw);
+  const std::size_t first = candidates.size();  // the twins' indices start here
+  if (!twins.empty()) {
+    candidates.insert(candidates.end(), twins.begin(), twins.end());
+    tbb::parallel_for(first, candidates.size(), [&](std::size_t i) {
+      fit_joint(candidates[i], view, short_sm, o.candidate_iterations, short_step, settings);
+    });
+    rank = ranked(candidates, model_score);
+  }
+  rank.resize(std::min(rank.size(), n_finalists));
   r.ms_phase[2] = since();
   std::vector<FitState> finals(rank.size());
   tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) {
@@ -800,6 +849,7 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   const auto best = std::min_element(finals.begin(), finals.end(),
                                      [&](const FitState& a, const FitState& b) { return model_score(a) < model_score(b); });
   r.start = int(rank[std::size_t(best - finals.begin())]);
+  r.started_open = std::size_t(r.start) >= first;
   const FitState& st = *best;
   r.ms_phase[3] = since();
   r.fit_rms = st.rms;

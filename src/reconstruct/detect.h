@@ -24,6 +24,9 @@ struct DetectOptions {
   // by up to 0.34), the candidates' phase about 46 % faster.
   int candidate_step = 8;
   int finalists = 2;        // the best candidates fitted to the end
+  // Each distinct start also starts with the jaw-opening expression at this weight (0: not):
+  // from a closed mouth the fit does not open a wide one (detect.cpp, add_open_jaw_candidates).
+  double open_jaw = 0.5;
   int max_modes = -1;       // shape modes used (-1: all)
   double sigma_mm = 2.0;    // scan-to-model noise against the model's prior (larger: closer to the mean)
   double expression_l1 = 1.0;  // a Laplace prior on the expression weights, so few act at once (0: none)
@@ -54,6 +57,8 @@ struct DetectResult {
   double scan_roughness = 0;               // median |(v - mean of its ring) . n| over the scan (its noise, scan units)
   double fit_rms = 0;                      // trimmed RMS distance model -> scan (scan units)
   int start = -1;                          // which candidate won
+  std::string jaw_expression;              // the expression the open-jaw candidates started with ("": none)
+  bool started_open = false;               // the winner was one of them
   double ms = 0;
   // When each step ended (ms from the start): the scan's edges and normals, the coarse
   // search, the candidates' short fits, the final fits (the points take the rest).

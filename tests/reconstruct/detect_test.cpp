@@ -547,3 +547,45 @@ TEST(DetectLandmarks, UnknownUnitsAreSearchedFor) {
   EXPECT_NE(test::error_of([&] { reconstruct::detect_landmarks(flat, qf, people_model(), o, "flat.ply"); }).find("flat.ply"),
             std::string::npos);
 }
+
+// A mouth open wide (sim-dev ict-s002 surprise, jawOpen 0.49 in its truth; the scan has a hole
+// between the lips): from a closed mouth the fit laid the model's lower lip on the scan's upper
+// one, 30 mm off, and stretched the chin down with the shape modes. The candidates tried with
+// the jaw open find it (DetectOptions::open_jaw). Scored as tools/eval/landmark_error.py does:
+// the points the scanner saw, against the truth snapped onto the scan.
+TEST(DetectLandmarks, AMouthOpenWideIsFoundOpen) {
+  FACERIG_REQUIRE_SHARED("ict/expressions");
+  FACERIG_REQUIRE_SHARED("sim-dev/ict-s002");
+  const fs::path ict = test::shared_data() / "ict", dir = test::shared_data() / "sim-dev/ict-s002";
+  const reconstruct::FaceModel model = reconstruct::import_ict_model(ict, 100, {}, ict / "expressions");
+  const Mesh scan = io::read_mesh(dir / "surprise.ply", {.load_texture = false});
+  const geometry::MeshQuery q(scan.V, scan.F);
+  const auto gt = nlohmann::json::parse(read_file(dir / "gt/surprise.landmarks.gt.json"));
+  auto error_of = [&](const reconstruct::DetectResult& r) {
+    double sum = 0;
+    int n = 0;
+    for (int i = 0; i < landmarks::kCount; ++i) {
+      const std::string name(landmarks::names()[std::size_t(i)]);
+      Eigen::Vector3d snapped, material;
+      for (int k = 0; k < 3; ++k)
+        snapped[k] = gt["landmarks_material_snapped"][name][k], material[k] = gt["landmarks_material"][name][k];
+      if ((snapped - material).norm() >= 0.5) continue;  // on the scan's edge: not seen
+      sum += (r.landmarks.P.row(i).transpose() - snapped).norm();
+      ++n;
+    }
+    return sum / std::max(1, n);
+  };
+  int jaw = -1;
+  for (std::size_t j = 0; j < model.expressions.size(); ++j)
+    if (model.expressions[j].name == "jawOpen") jaw = int(model.modes.size() + j);
+  ASSERT_GE(jaw, 0);
+  reconstruct::DetectOptions closed;
+  closed.open_jaw = 0;
+  const auto before = reconstruct::detect_landmarks(scan, q, model, closed, "surprise.ply");
+  const auto r = reconstruct::detect_landmarks(scan, q, model, {}, "surprise.ply");
+  std::printf("ict-s002 surprise: %.2f mm mean over the seen points, jawOpen %.2f (from a closed mouth only: %.2f mm, %.2f)\n",
+              error_of(r), r.coefficients[jaw], error_of(before), before.coefficients[jaw]);
+  EXPECT_LT(error_of(r), 2.0) << "mm: the issue's goal";
+  EXPECT_NEAR(r.coefficients[jaw], 0.49, 0.25) << "the truth's jawOpen";
+  EXPECT_TRUE(reconstruct::judge_detection(r).sure);
+}

@@ -116,6 +116,7 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
                      {"final_fit", r.ms_phase[3] - r.ms_phase[2]},
                      {"points", r.ms - r.ms_phase[3]}};
     j["start"] = r.start;
+    j["open_jaw"] = {{"expression", r.jaw_expression}, {"won", r.started_open}};
     j["pose"] = {{"scale", r.pose.scale}, {"rotation_degrees", r.pose.rotation_degrees()}, {"t", {r.pose.t.x(), r.pose.t.y(), r.pose.t.z()}}};
     j["coefficients"] = std::vector<double>(r.coefficients.data(), r.coefficients.data() + r.coefficients.size());
     for (int k = 0; k < landmarks::kCount; ++k)
