@@ -23,6 +23,18 @@ std::pair<Eigen::Index, double> NearestPoints::nearest(const Eigen::Vector3d& q)
   return {id, d2};
 }
 
+std::pair<Eigen::Index, double> NearestPoints::nearest_within(const Eigen::Vector3d& q, double max_d2) const {
+  if (!tree_) return {-1, 0};
+  Eigen::Index id = -1;
+  double d2 = 0;
+  nanoflann::KNNResultSet<double, Eigen::Index> result(1);
+  result.init(&id, &d2);
+  d2 = max_d2;  // the worst distance kept: nothing farther is visited
+  tree_->index.index->findNeighbors(result, q.data(), nanoflann::SearchParams());
+  if (result.size() == 0) return {-1, 0};
+  return {id, d2};
+}
+
 std::vector<Eigen::Index> NearestPoints::k_nearest(const Eigen::Vector3d& q, int k) const {
   if (!tree_ || k <= 0) return {};
   const auto n = static_cast<std::size_t>(std::min<Eigen::Index>(k, P_.rows()));

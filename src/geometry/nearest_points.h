@@ -16,6 +16,9 @@ class NearestPoints {
 
   /// Row of P nearest to q and the squared distance; -1 when P is empty.
   std::pair<Eigen::Index, double> nearest(const Eigen::Vector3d& q) const;
+  /// The same among the rows within sqrt(max_d2) of q: -1 when none is (faster than
+  /// nearest() for far queries: the search prunes at the bound from the start).
+  std::pair<Eigen::Index, double> nearest_within(const Eigen::Vector3d& q, double max_d2) const;
   /// The k nearest rows, closest first.
   std::vector<Eigen::Index> k_nearest(const Eigen::Vector3d& q, int k) const;
   const Eigen::MatrixXd& points() const { return P_; }

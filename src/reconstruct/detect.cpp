@@ -156,17 +156,35 @@ void trim(Matches& m, const std::vector<double>& d, const Eigen::MatrixXd& Q, co
   m.score = m.rms * double(d.size()) / double(std::max<std::size_t>(1, keep.size()));
 }
 
+// Where a fit's previous round found each row's closest scan point: the search's radius next
+// round (the old point is still on the scan, so the closest one lies no farther than it did
+// plus how far the row moved), which lets the BVH prune from the start.
+struct ClosestCache {
+  Eigen::MatrixXd Y;      // the rows as last queried (empty: no round yet)
+  std::vector<double> d;  // their closest distance then (infinity: none within the bound)
+};
+
 // Closest scan points (and normals) of the rows of Y, off the scan's border and within `bound`.
-Matches match_surface(const ScanView& scan, const Eigen::MatrixXd& Y, double bound, double unit, double factor) {
+Matches match_surface(const ScanView& scan, const Eigen::MatrixXd& Y, double bound, double unit, double factor,
+                      ClosestCache* cache = nullptr) {
   std::vector<double> d(std::size_t(Y.rows()), -1);
   Eigen::MatrixXd Q(Y.rows(), 3), N(Y.rows(), 3);
+  const bool warm = cache && cache->Y.rows() == Y.rows();
+  std::vector<double> found(std::size_t(Y.rows()), std::numeric_limits<double>::infinity());
   tbb::parallel_for(Eigen::Index(0), Y.rows(), [&](Eigen::Index k) {
-    const auto sp = scan.surface.closest_point(Y.row(k).transpose(), bound);
+    double radius = bound;
+    if (warm) radius = std::min(bound, cache->d[std::size_t(k)] + (Y.row(k) - cache->Y.row(k)).norm() + 1e-9 * bound);
+    const auto sp = scan.surface.closest_point(Y.row(k).transpose(), radius);
+    if (sp) found[std::size_t(k)] = sp->distance;
     if (!sp || scan.on_border(*sp)) return;
     d[std::size_t(k)] = sp->distance;
     Q.row(k) = sp->point.transpose();
     N.row(k) = scan.normal.row(sp->face);
   });
+  if (cache) {
+    cache->Y = Y;
+    cache->d = std::move(found);
+  }
   Matches m;
   trim(m, d, Q, &N, unit, factor);
   return m;
@@ -177,8 +195,8 @@ Matches match_vertices(const ScanView& scan, const Eigen::MatrixXd& Y, double bo
   std::vector<double> d(std::size_t(Y.rows()), -1);
   Eigen::MatrixXd Q(Y.rows(), 3);
   for (Eigen::Index k = 0; k < Y.rows(); ++k) {
-    const auto [i, d2] = scan.nearest->nearest(Y.row(k).transpose());
-    if (i < 0 || d2 > bound * bound || scan.border_vertex[std::size_t(scan.used[std::size_t(i)])]) continue;
+    const auto [i, d2] = scan.nearest->nearest_within(Y.row(k).transpose(), bound * bound);
+    if (i < 0 || scan.border_vertex[std::size_t(scan.used[std::size_t(i)])]) continue;
     d[std::size_t(k)] = std::sqrt(d2);
     Q.row(k) = scan.nearest->points().row(i);
   }
@@ -263,13 +281,14 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
   const int P = 7 + K;
   const double w = 1 / (sigma * sigma), w_point = 0.05 * w;
   st.rms = st.score = 1e300;  // until a round has matched
+  ClosestCache cache;
   for (int it = 0; it < iterations; ++it) {
     const Eigen::MatrixXd X = sm.at(st.c);
     const Eigen::MatrixXd Y = st.T.apply(X);
     // The trim starts wide, so parts far from the scan (an open jaw, raised brows) pull the
     // expression, and narrows to 2.5 medians as the fit settles.
     const double factor = 2.5 + 3.5 * std::max(0.0, 1.0 - double(it) / std::max(1.0, 0.6 * iterations));
-    const Matches m = match_surface(scan, Y, bound, unit, factor);
+    const Matches m = match_surface(scan, Y, bound, unit, factor, &cache);
     if (m.row.size() < 50) break;
     // Rows: each matched model vertex against its scan point, then scan points against the
     // nearest model vertex (what pulls an open jaw or raised brows towards parts of the scan
@@ -287,8 +306,8 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
       std::vector<int> to(scan.sample.size(), -1);
       tbb::parallel_for(std::size_t(0), scan.sample.size(), [&](std::size_t j) {
         if (j % scan_stride) return;
-        const auto [k, d2] = near_model.nearest(scan.V().row(scan.sample[j]).transpose());
-        if (k < 0 || sm.border[std::size_t(k)] || d2 > bound * bound) return;
+        const auto [k, d2] = near_model.nearest_within(scan.V().row(scan.sample[j]).transpose(), bound * bound);
+        if (k < 0 || sm.border[std::size_t(k)]) return;
         d[j] = std::sqrt(d2);
         to[j] = int(k);
       });
@@ -341,17 +360,10 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
       Hp.noalias() += Jp.transpose() * Jp;
       gp.noalias() += Jp.transpose() * (y - target[i]);
     }
-    // J^T J in two halves at once (the largest cost of a step).
-    const Eigen::Index half = n / 2;
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(P, P), H2 = Eigen::MatrixXd::Zero(P, P);
-    tbb::parallel_invoke([&] { H.selfadjointView<Eigen::Lower>().rankUpdate(J.topRows(half).transpose(), w); },
-                         [&] { H2.selfadjointView<Eigen::Lower>().rankUpdate(J.bottomRows(n - half).transpose(), w); });
-    H += H2;
-    H = H.selfadjointView<Eigen::Lower>();
+    // The gradient of every unknown first: data, the pose's point-to-point term, the priors.
     Eigen::VectorXd g = w * (J.transpose() * e);
-    H.topLeftCorner<7, 7>() += w_point * Hp;
     g.head<7>() += w_point * gp;
-    for (int j = 0; j < K; ++j) H(7 + j, 7 + j) += 1, g[7 + j] += st.c[j];
+    for (int j = 0; j < K; ++j) g[7 + j] += st.c[j];
     // A face makes few expressions at once: a Laplace prior on the (non-negative) expression
     // weights, fs.expression_l1 * sum c_j, keeps the fit from explaining a surprise by eye
     // gaze, a rolled lip and a stretched mouth together (sim-dev ict-s002 surprise: eyeLookOut_L
@@ -361,33 +373,59 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
     // 10 % (the modes carry a person's own size; 30 % around a size searched for), so a bad
     // start cannot shrink the face into a patch of the scan.
     const double log_scale = std::log(st.T.scale / unit), w_scale = 1 / (scale_sigma * scale_sigma);
-    H(6, 6) += w_scale;
     g[6] += w_scale * log_scale;
+    // Expression weights are blendshape weights, between none and the full expression. A weight
+    // at a bound that its gradient pushes past stays there, out of the step (most of a model's
+    // expressions, most rounds: J^T J, the largest cost of a step, is then formed over the
+    // others alone); a weight that the step, solved without them, would still push past its
+    // bound is held too, and the step solved again (an active set).
+    std::vector<int> cols;  // the unknowns the step solves for
+    for (int p = 0; p < P; ++p) {
+      const int j = p - 7;
+      const bool pushed_out = j >= sm.first_expression && ((st.c[j] <= 0 && g[p] > 0) || (st.c[j] >= 1.5 && g[p] < 0));
+      if (!pushed_out) cols.push_back(p);
+    }
+    const Eigen::Index m_cols = Eigen::Index(cols.size());
+    Eigen::MatrixXd Js(n, m_cols);
+    for (Eigen::Index q = 0; q < m_cols; ++q) Js.col(q) = J.col(cols[std::size_t(q)]);
+    // J^T J in two halves at once.
+    const Eigen::Index half = n / 2;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m_cols, m_cols), H2 = Eigen::MatrixXd::Zero(m_cols, m_cols);
+    tbb::parallel_invoke([&] { H.selfadjointView<Eigen::Lower>().rankUpdate(Js.topRows(half).transpose(), w); },
+                         [&] { H2.selfadjointView<Eigen::Lower>().rankUpdate(Js.bottomRows(n - half).transpose(), w); });
+    H += H2;
+    H = H.selfadjointView<Eigen::Lower>();
+    H.topLeftCorner<7, 7>() += w_point * Hp;  // the pose's unknowns are always the first seven
+    for (Eigen::Index q = 7; q < m_cols; ++q) H(q, q) += 1;
+    H(6, 6) += w_scale;
     H.diagonal() *= 1.0 + 1e-6;
-    // Expression weights are blendshape weights, between none and the full expression: a
-    // weight at a bound that the step would push past is held there (an active set), and the
-    // step solved again without it, so the other unknowns do not count on it moving.
-    std::vector<bool> held(std::size_t(K), false);
-    Eigen::VectorXd dx;
+    Eigen::VectorXd gs(m_cols);
+    for (Eigen::Index q = 0; q < m_cols; ++q) gs[q] = g[cols[std::size_t(q)]];
+    std::vector<bool> held(std::size_t(m_cols), false);
+    Eigen::VectorXd dxs;
     for (int round = 0; round < 4; ++round) {
       Eigen::MatrixXd Hh = H;
-      Eigen::VectorXd gh = g;
-      for (int j = 0; j < K; ++j)
-        if (held[std::size_t(j)]) {
-          Hh.row(7 + j).setZero();
-          Hh.col(7 + j).setZero();
-          Hh(7 + j, 7 + j) = 1;
-          gh[7 + j] = 0;
+      Eigen::VectorXd gh = gs;
+      for (Eigen::Index q = 0; q < m_cols; ++q)
+        if (held[std::size_t(q)]) {
+          Hh.row(q).setZero();
+          Hh.col(q).setZero();
+          Hh(q, q) = 1;
+          gh[q] = 0;
         }
-      dx = -Hh.ldlt().solve(gh);
+      dxs = -Hh.ldlt().solve(gh);
       bool more = false;
-      for (int j = sm.first_expression; j < K; ++j) {
-        const double next = st.c[j] + dx[7 + j];
+      for (Eigen::Index q = 0; q < m_cols; ++q) {
+        const int j = cols[std::size_t(q)] - 7;
+        if (j < sm.first_expression) continue;
+        const double next = st.c[j] + dxs[q];
         const bool at_bound = (st.c[j] <= 0 && next < 0) || (st.c[j] >= 1.5 && next > 1.5);
-        if (!held[std::size_t(j)] && at_bound) held[std::size_t(j)] = more = true;
+        if (!held[std::size_t(q)] && at_bound) held[std::size_t(q)] = more = true;
       }
       if (!more) break;
     }
+    Eigen::VectorXd dx = Eigen::VectorXd::Zero(P);
+    for (Eigen::Index q = 0; q < m_cols; ++q) dx[cols[std::size_t(q)]] = dxs[q];
     if (!dx.allFinite()) break;
     // A step that moves the pose by much is a linearisation far from valid: shortened.
     const double reach = std::max({dx.head<3>().norm() / 0.1, dx.segment<3>(3).norm() / (0.05 * face_size), std::abs(dx[6]) / 0.05, 1.0});
@@ -401,7 +439,7 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
     if (dx.head<7>().norm() < 1e-6 && (K == 0 || dx.tail(K).norm() < 1e-4)) break;
   }
   // The fit's score: the state it ends in, at the final trim, comparable between fits.
-  const Matches m = match_surface(scan, st.T.apply(sm.at(st.c)), bound, unit, 2.5);
+  const Matches m = match_surface(scan, st.T.apply(sm.at(st.c)), bound, unit, 2.5, &cache);
   if (m.row.size() >= 50) st.rms = m.rms, st.score = m.score;
 }
 

@@ -65,3 +65,26 @@ TEST(NearestPoints, KNearestAreSortedAndExact) {
   EXPECT_EQ(ids[0], best);
   EXPECT_EQ(tree.nearest(qpt).first, best);
 }
+
+TEST(NearestPoints, NearestWithinABoundIsTheNearestOrNone) {
+  // Three points on a line: from x = 2.4 the nearest is (2, 0, 0), 0.16 squared away.
+  Eigen::MatrixXd P(3, 3);
+  P << 0, 0, 0, 2, 0, 0, 5, 0, 0;
+  const geometry::NearestPoints tree(P);
+  const Eigen::Vector3d q(2.4, 0, 0);
+  const auto [id, d2] = tree.nearest_within(q, 1.0);
+  EXPECT_EQ(id, 1);
+  EXPECT_NEAR(d2, 0.16, 1e-12);
+  EXPECT_EQ(tree.nearest_within(q, 0.1).first, -1);  // nothing within sqrt(0.1)
+  EXPECT_EQ(tree.nearest_within(Eigen::Vector3d(100, 0, 0), 25.0).first, -1);
+  // On random points it agrees with the unbounded search whenever that lies within the bound.
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Random(400, 3);
+  const geometry::NearestPoints random(R);
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector3d x = 1.5 * Eigen::Vector3d::Random();
+    const auto [best, best_d2] = random.nearest(x);
+    const auto [within, within_d2] = random.nearest_within(x, 0.05);
+    EXPECT_EQ(within, best_d2 < 0.05 ? best : -1);
+    if (within >= 0) EXPECT_DOUBLE_EQ(within_d2, best_d2);
+  }
+}
