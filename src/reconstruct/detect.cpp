@@ -266,23 +266,28 @@ struct FitState {
 // the scan to where its features fit (point-to-point ICP slides there only slowly), a weak
 // point-to-point term on the pose that keeps flat regions from drifting, and the prior N(0, 1)
 // on the coefficients against scan noise `sigma_mm`. Every length is in the size st.unit
-// assumes: the face is h_model * st.unit tall, matches reach a quarter of that.
+// assumes: the face is h_model * st.unit tall, matches reach a quarter of that. The first
+// `early_iterations` rounds run on `early` (fewer model vertices) and every second scan sample
+// of `full_stride`'s; the rest, and the score, on `full`.
 struct FitSettings {
   double sigma_mm = 2;     // scan noise against the prior
   double h_model = 100;    // the model's face size (nose bridge to chin, model units)
   double scale_sigma = 0.1;  // the scale's prior (log), around st.unit
   double expression_l1 = 1;  // the Laplace prior on the expression weights (against the N(0, 1) prior's unit)
 };
-void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int iterations, std::size_t scan_stride,
-               const FitSettings& fs) {
+void fit_joint(FitState& st, const ScanView& scan, const SampledModel& full, int iterations, std::size_t full_stride,
+               const FitSettings& fs, const SampledModel* early = nullptr, int early_iterations = 0) {
   const double unit = st.unit, sigma = fs.sigma_mm * unit, face_size = fs.h_model * unit, bound = 0.25 * face_size;
   const double scale_sigma = fs.scale_sigma;
-  const int K = int(sm.B.cols());
+  const int K = int(full.B.cols());
   const int P = 7 + K;
   const double w = 1 / (sigma * sigma), w_point = 0.05 * w;
   st.rms = st.score = 1e300;  // until a round has matched
   ClosestCache cache;
   for (int it = 0; it < iterations; ++it) {
+    const bool is_early = early && it < early_iterations;
+    const SampledModel& sm = is_early ? *early : full;
+    const std::size_t scan_stride = is_early ? 2 * full_stride : full_stride;
     const Eigen::MatrixXd X = sm.at(st.c);
     const Eigen::MatrixXd Y = st.T.apply(X);
     // The trim starts wide, so parts far from the scan (an open jaw, raised brows) pull the
@@ -439,7 +444,7 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& sm, int i
     if (dx.head<7>().norm() < 1e-6 && (K == 0 || dx.tail(K).norm() < 1e-4)) break;
   }
   // The fit's score: the state it ends in, at the final trim, comparable between fits.
-  const Matches m = match_surface(scan, st.T.apply(sm.at(st.c)), bound, unit, 2.5, &cache);
+  const Matches m = match_surface(scan, st.T.apply(full.at(st.c)), bound, unit, 2.5, &cache);
   if (m.row.size() >= 50) st.rms = m.rms, st.score = m.score;
 }
 
@@ -879,10 +884,11 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   }
   rank.resize(std::min(rank.size(), n_finalists));
   r.ms_phase[2] = since();
+  const SampledModel half_sm = sm.every(2);
   std::vector<FitState> finals(rank.size());
   tbb::parallel_for(std::size_t(0), rank.size(), [&](std::size_t i) {
     finals[i] = candidates[rank[i]];
-    fit_joint(finals[i], view, sm, o.iterations, 2, settings);
+    fit_joint(finals[i], view, sm, o.iterations, 2, settings, &half_sm, o.half_iterations);
   });
   const auto best = std::min_element(finals.begin(), finals.end(),
                                      [&](const FitState& a, const FitState& b) { return model_score(a) < model_score(b); });

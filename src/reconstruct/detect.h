@@ -16,6 +16,10 @@ namespace facerig::reconstruct {
 
 struct DetectOptions {
   int iterations = 30;      // Gauss-Newton rounds of the final fit
+  // ... the first of them on every second sampled vertex and scan sample: they bring the fit
+  // near, the rest settle it. On sim-dev's 64 detections with 15: own-model mean 0.862 ->
+  // 0.864 mm (scans within 0.21 either way), every verdict the same, the final fits 20 % faster.
+  int half_iterations = 15;
   int candidates = 3;       // distinct coarse poses given a short fit (each also moved up and down)
   int candidate_iterations = 8;
   // The candidates' short fits use every n-th of the sampled model vertices and every n-th scan
