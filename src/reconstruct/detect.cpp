@@ -71,6 +71,12 @@ struct ScanView {
   std::vector<bool> in_face;          // per vertex: used by a face (the rest is not the scan)
   std::vector<Eigen::Index> used;    // every third vertex in a face (rows of `nearest`)
   std::unique_ptr<geometry::NearestPoints> nearest;
+  // Every third of `used` (every ninth vertex), for the coarse search's rigid ICP: its poses are
+  // refined by the joint fit, and a sparser tree answers its far queries faster (coarse search
+  // 110 -> 90 ms on ict-s001's neutral; on sim-dev's 64 detections the own-model mean 0.864 ->
+  // 0.858 mm, every verdict the same).
+  std::vector<Eigen::Index> coarse;
+  std::unique_ptr<geometry::NearestPoints> coarse_nearest;
   std::vector<Eigen::Index> sample;  // every 15th vertex off the border, for scan-to-model matches
   Eigen::MatrixXd sample_normal;     // their unit normals (area-weighted)
   Eigen::MatrixXd used_normal;       // unit vertex normals of `used` (rows of `nearest`)
@@ -93,6 +99,10 @@ struct ScanView {
     Eigen::MatrixXd P(Eigen::Index(used.size()), 3);
     for (std::size_t i = 0; i < used.size(); ++i) P.row(Eigen::Index(i)) = V.row(used[i]);
     nearest = std::make_unique<geometry::NearestPoints>(P);
+    for (std::size_t i = 0; i < used.size(); i += 3) coarse.push_back(used[i]);
+    Eigen::MatrixXd C(Eigen::Index(coarse.size()), 3);
+    for (std::size_t i = 0; i < coarse.size(); ++i) C.row(Eigen::Index(i)) = V.row(coarse[i]);
+    coarse_nearest = std::make_unique<geometry::NearestPoints>(C);
     const Eigen::MatrixXd vertex_normal = geometry::vertex_normals(V, F);  // unit; zero where unused
     used_normal.resize(Eigen::Index(used.size()), 3);
     for (std::size_t i = 0; i < used.size(); ++i) used_normal.row(Eigen::Index(i)) = vertex_normal.row(used[i]);
@@ -195,10 +205,10 @@ Matches match_vertices(const ScanView& scan, const Eigen::MatrixXd& Y, double bo
   std::vector<double> d(std::size_t(Y.rows()), -1);
   Eigen::MatrixXd Q(Y.rows(), 3);
   for (Eigen::Index k = 0; k < Y.rows(); ++k) {
-    const auto [i, d2] = scan.nearest->nearest_within(Y.row(k).transpose(), bound * bound);
-    if (i < 0 || scan.border_vertex[std::size_t(scan.used[std::size_t(i)])]) continue;
+    const auto [i, d2] = scan.coarse_nearest->nearest_within(Y.row(k).transpose(), bound * bound);
+    if (i < 0 || scan.border_vertex[std::size_t(scan.coarse[std::size_t(i)])]) continue;
     d[std::size_t(k)] = std::sqrt(d2);
-    Q.row(k) = scan.nearest->points().row(i);
+    Q.row(k) = scan.coarse_nearest->points().row(i);
   }
   Matches m;
   trim(m, d, Q, nullptr, unit);
