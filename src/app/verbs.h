@@ -2,6 +2,7 @@
 // (main.cpp parses them). Each validates, calls the library, writes and prints.
 #pragma once
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,7 @@ struct DetectLandmarksArgs {
   std::filesystem::path scan, model, out, report;
   std::string units;    // of the scan when its file does not say
   int max_modes = -1;
+  std::optional<double> open_jaw;  // the open-jaw starts' weight (unset: DetectOptions' default)
   bool use_texture = false;
   bool quiet = false;
 };

@@ -259,6 +259,16 @@ TEST(DetectLandmarks, CliWritesALandmarkFileWithConfidencesAndRefusesWhatItCanno
   const auto report = nlohmann::json::parse(read_file(dir / "r.json"));
   EXPECT_EQ(report["points"]["nose_tip"]["found"], "model vertex");
   EXPECT_EQ(report["points"]["cheek_r"]["found"], "rule on the fitted face");
+  // The sample people's surprise opens the jaw: that is the expression the open-jaw starts use,
+  // unless --open-jaw 0 turns them off; a weight beyond the expressions' 1.5 is refused.
+  EXPECT_EQ(report["open_jaw"]["expression"], "surprise");
+  r = test::run_cli(base + " --open-jaw 0 -o '" + (dir / "oj.json").string() + "' --report '" + (dir / "oj.r.json").string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir / "oj.r.json"))["open_jaw"]["expression"], "");
+  r = test::run_cli(base + " --open-jaw 2 -o '" + (dir / "oj2.json").string() + "' --quiet");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--open-jaw"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "oj2.json"));
   r = test::run_cli("landmarks check '" + (dir / "lm.json").string() + "' '" + scan.string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   // --use-texture on a textured scan reports what it moved; on a scan without a texture it is refused.
@@ -550,9 +560,11 @@ TEST(DetectLandmarks, UnknownUnitsAreSearchedFor) {
 
 // A mouth open wide (sim-dev ict-s002 surprise, jawOpen 0.49 in its truth; the scan has a hole
 // between the lips): from a closed mouth the fit laid the model's lower lip on the scan's upper
-// one, 30 mm off, and stretched the chin down with the shape modes. The candidates tried with
-// the jaw open find it (DetectOptions::open_jaw). Scored as tools/eval/landmark_error.py does:
-// the points the scanner saw, against the truth snapped onto the scan.
+// one, 30 mm off, and stretched the chin down with the shape modes (3.32 mm mean here, before
+// the fit's active set left held weights out of J^T J; 1.37 after it). The candidates tried
+// with the jaw open find it (DetectOptions::open_jaw): 0.88. Scored as
+// tools/eval/landmark_error.py does: the points the scanner saw, against the truth snapped onto
+// the scan.
 TEST(DetectLandmarks, AMouthOpenWideIsFoundOpen) {
   FACERIG_REQUIRE_SHARED("ict/expressions");
   FACERIG_REQUIRE_SHARED("sim-dev/ict-s002");
