@@ -85,6 +85,8 @@ TEST(NearestPoints, NearestWithinABoundIsTheNearestOrNone) {
     const auto [best, best_d2] = random.nearest(x);
     const auto [within, within_d2] = random.nearest_within(x, 0.05);
     EXPECT_EQ(within, best_d2 < 0.05 ? best : -1);
-    if (within >= 0) EXPECT_DOUBLE_EQ(within_d2, best_d2);
+    if (within >= 0) {
+      EXPECT_DOUBLE_EQ(within_d2, best_d2);
+    }
   }
 }
