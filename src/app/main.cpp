@@ -47,8 +47,9 @@ int main(int argc, char** argv) {
   de->add_option("--model", det.model, "A face model in template topology (facerig model import / model build)")->required();
   de->add_option("--units", det.units, "The scan's units when its file does not say (mm, cm, dm, m), or auto: unknown (overriding the file), the face's size is searched for");
   de->add_option("--max-modes", det.max_modes, "Fit only the first N modes (default: all)");
-  de->add_option("--open-jaw", det.open_jaw, "Also start the two best candidates with the model's jaw-opening expression at this weight (default 0.5; 0: never), so a mouth open wide is found open")
-      ->check(CLI::Range(0.0, 1.5));
+  de->add_option("--open-jaw", det.open_jaw, "Also start the two best candidates with the model's jaw-opening expression at this weight (0: never), so a mouth open wide is found open")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, facerig::reconstruct::kMaxExpressionWeight));
   de->add_flag("--use-texture", det.use_texture, "Refine the outer lip and eyelid points from the scan's registered texture (redness edges, dark lid lines)");
   de->add_option("--report", det.report, "Write per-point confidence, the pose and the fit as JSON");
   de->add_option("-o,--output", det.out, "Landmark file to write (facerig-48 JSON)")->required();

@@ -2,11 +2,11 @@
 // (main.cpp parses them). Each validates, calls the library, writes and prints.
 #pragma once
 #include <filesystem>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "caricature/caricature.h"
+#include "reconstruct/detect.h"
 #include "transfer/transfer.h"
 
 namespace facerig::app {
@@ -34,7 +34,7 @@ struct DetectLandmarksArgs {
   std::filesystem::path scan, model, out, report;
   std::string units;    // of the scan when its file does not say
   int max_modes = -1;
-  std::optional<double> open_jaw;  // the open-jaw starts' weight (unset: DetectOptions' default)
+  double open_jaw = reconstruct::DetectOptions{}.open_jaw;  // the open-jaw starts' weight
   bool use_texture = false;
   bool quiet = false;
 };

@@ -14,6 +14,9 @@
 
 namespace facerig::reconstruct {
 
+/// The largest weight an expression takes in the fit (weights lie in [0, this]).
+constexpr double kMaxExpressionWeight = 1.5;
+
 struct DetectOptions {
   int iterations = 30;      // Gauss-Newton rounds of the final fit
   // ... the first of them on every second sampled vertex and scan sample: they bring the fit
@@ -28,8 +31,9 @@ struct DetectOptions {
   // by up to 0.34), the candidates' phase about 46 % faster.
   int candidate_step = 8;
   int finalists = 2;        // the best candidates fitted to the end
-  // Each distinct start also starts with the jaw-opening expression at this weight (0: not):
-  // from a closed mouth the fit does not open a wide one (detect.cpp, add_open_jaw_candidates).
+  // The `finalists` best candidates are also tried from their start with the jaw-opening
+  // expression at this weight (0: not): from a closed mouth the fit does not open a wide one
+  // (detect.cpp, open_jaw_twins).
   double open_jaw = 0.5;
   int max_modes = -1;       // shape modes used (-1: all)
   double sigma_mm = 2.0;    // scan-to-model noise against the model's prior (larger: closer to the mean)

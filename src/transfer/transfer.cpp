@@ -91,8 +91,9 @@ std::vector<Eigen::MatrixXd> deformation_transfer(const Eigen::MatrixXd& B, cons
     }
   // The anchor: anchor * |d_i - S D_i|^2 at every vertex, S D the base's displacement at the
   // target's size (per axis, the bounding boxes' ratios; or the centroid sizes'). The edge terms
-  // leave the field's low frequencies (a drift integrated along the lips, translation) nearly free; the anchor holds those, the gradients keep the local
-  // adaptation. Both terms agree on the base and on scaled, turned copies: still exact there.
+  // leave the field's low frequencies (a drift integrated along the lips, translation) nearly
+  // free; the anchor holds those, the gradients keep the local adaptation. Both terms agree on
+  // the base and on scaled, turned copies: still exact there.
   // Without it the energy ignores translation: a penalty on d_0 picks one solution (it does not
   // move the minimum, every edge term is translation-free); the shift below sets the real one.
   if (anchor > 0)

@@ -83,7 +83,7 @@ int run_landmarks_detect(const DetectLandmarksArgs& a) {
   const reconstruct::FaceModel model = model_read.get();
   reconstruct::DetectOptions o;
   o.max_modes = a.max_modes;
-  if (a.open_jaw) o.open_jaw = *a.open_jaw;
+  o.open_jaw = a.open_jaw;
   if (scan.units == "auto") {
     o.estimate_scale = true;
     scan.units.clear();
