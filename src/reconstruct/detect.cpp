@@ -96,13 +96,14 @@ struct ScanView {
       for (int i = 0; i < 3; ++i) in_face[std::size_t(F(f, i))] = true;
     for (Eigen::Index v = 0, n = 0; v < V.rows(); ++v)
       if (in_face[std::size_t(v)] && n++ % 3 == 0) used.push_back(v);
-    Eigen::MatrixXd P(Eigen::Index(used.size()), 3);
-    for (std::size_t i = 0; i < used.size(); ++i) P.row(Eigen::Index(i)) = V.row(used[i]);
-    nearest = std::make_unique<geometry::NearestPoints>(P);
+    auto tree_of = [&](const std::vector<Eigen::Index>& ids) {
+      Eigen::MatrixXd P(Eigen::Index(ids.size()), 3);
+      for (std::size_t i = 0; i < ids.size(); ++i) P.row(Eigen::Index(i)) = V.row(ids[i]);
+      return std::make_unique<geometry::NearestPoints>(P);
+    };
+    nearest = tree_of(used);
     for (std::size_t i = 0; i < used.size(); i += 3) coarse.push_back(used[i]);
-    Eigen::MatrixXd C(Eigen::Index(coarse.size()), 3);
-    for (std::size_t i = 0; i < coarse.size(); ++i) C.row(Eigen::Index(i)) = V.row(coarse[i]);
-    coarse_nearest = std::make_unique<geometry::NearestPoints>(C);
+    coarse_nearest = tree_of(coarse);
     const Eigen::MatrixXd vertex_normal = geometry::vertex_normals(V, F);  // unit; zero where unused
     used_normal.resize(Eigen::Index(used.size()), 3);
     for (std::size_t i = 0; i < used.size(); ++i) used_normal.row(Eigen::Index(i)) = vertex_normal.row(used[i]);
@@ -397,7 +398,7 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& full, int
     std::vector<int> cols;  // the unknowns the step solves for
     for (int p = 0; p < P; ++p) {
       const int j = p - 7;
-      const bool pushed_out = j >= sm.first_expression && ((st.c[j] <= 0 && g[p] > 0) || (st.c[j] >= 1.5 && g[p] < 0));
+      const bool pushed_out = j >= sm.first_expression && ((st.c[j] <= 0 && g[p] > 0) || (st.c[j] >= kMaxExpressionWeight && g[p] < 0));
       if (!pushed_out) cols.push_back(p);
     }
     const Eigen::Index m_cols = Eigen::Index(cols.size());
@@ -434,7 +435,7 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& full, int
         const int j = cols[std::size_t(q)] - 7;
         if (j < sm.first_expression) continue;
         const double next = st.c[j] + dxs[q];
-        const bool at_bound = (st.c[j] <= 0 && next < 0) || (st.c[j] >= 1.5 && next > 1.5);
+        const bool at_bound = (st.c[j] <= 0 && next < 0) || (st.c[j] >= kMaxExpressionWeight && next > kMaxExpressionWeight);
         if (!held[std::size_t(q)] && at_bound) held[std::size_t(q)] = more = true;
       }
       if (!more) break;
@@ -450,7 +451,7 @@ void fit_joint(FitState& st, const ScanView& scan, const SampledModel& full, int
     st.T.t += dx.segment<3>(3);
     st.T.scale *= std::exp(dx[6]);
     if (K) st.c += dx.tail(K);
-    for (int j = sm.first_expression; j < K; ++j) st.c[j] = std::clamp(st.c[j], 0.0, 1.5);
+    for (int j = sm.first_expression; j < K; ++j) st.c[j] = std::clamp(st.c[j], 0.0, kMaxExpressionWeight);
     if (dx.head<7>().norm() < 1e-6 && (K == 0 || dx.tail(K).norm() < 1e-4)) break;
   }
   // The fit's score: the state it ends in, at the final trim, comparable between fits.
@@ -664,11 +665,11 @@ int jaw_expression(const FaceModel& model, const ModelReference& ref, int K_id) 
 // shape modes stretch the chin down to the scan's (sim-dev ict-s002 surprise: the model's lower
 // lip on the scan's upper lip, 30 mm off). So the best candidates after their short fits are
 // each tried again from their start with the jaw open at `weight`: a twin, given the same short
-// fit, that competes with the rest for the final fits.
+// fit, that competes with the rest for the final fits. None when `jaw` is -1.
 std::vector<FitState> open_jaw_twins(const std::vector<FitState>& candidates, const std::vector<std::size_t>& rank,
                                      std::size_t count, int jaw, double weight) {
   std::vector<FitState> twins;
-  if (jaw < 0 || weight <= 0) return twins;
+  if (jaw < 0) return twins;
   for (std::size_t i = 0; i < std::min(count, rank.size()); ++i) {
     twins.push_back(candidates[rank[i]]);
     twins.back().c[jaw] = weight;
@@ -875,21 +876,22 @@ DetectResult detect_landmarks(const Mesh& scan, const geometry::MeshQuery& surfa
   const double scale_sigma = o.estimate_scale ? 0.3 : 0.1;  // a size searched for on a grid is known more loosely
   const FitSettings settings{o.sigma_mm, ref.h, scale_sigma, o.expression_l1};
   const std::vector<FitState> unfitted = candidates;
-  tbb::parallel_for(std::size_t(0), candidates.size(), [&](std::size_t i) {
-    fit_joint(candidates[i], view, short_sm, o.candidate_iterations, short_step, settings);
-  });
+  auto short_fits = [&](std::size_t from) {  // candidates from..end, in parallel
+    tbb::parallel_for(from, candidates.size(), [&](std::size_t i) {
+      fit_joint(candidates[i], view, short_sm, o.candidate_iterations, short_step, settings);
+    });
+  };
+  short_fits(0);
   // The best few are fitted to the end (in parallel), and the closest fit wins.
   std::vector<std::size_t> rank = ranked(candidates, model_score);
   const std::size_t n_finalists = std::size_t(std::max(1, o.finalists));
-  const int jaw = jaw_expression(model, ref, K_id);
-  if (jaw >= 0 && o.open_jaw > 0) r.jaw_expression = model.expressions[std::size_t(jaw - K_id)].name;
+  const int jaw = o.open_jaw > 0 ? jaw_expression(model, ref, K_id) : -1;
+  if (jaw >= 0) r.jaw_expression = model.expressions[std::size_t(jaw - K_id)].name;
   const std::vector<FitState> twins = open_jaw_twins(unfitted, rank, n_finalists, jaw, o.open_jaw);
   const std::size_t first = candidates.size();  // the twins' indices start here
   if (!twins.empty()) {
     candidates.insert(candidates.end(), twins.begin(), twins.end());
-    tbb::parallel_for(first, candidates.size(), [&](std::size_t i) {
-      fit_joint(candidates[i], view, short_sm, o.candidate_iterations, short_step, settings);
-    });
+    short_fits(first);
     rank = ranked(candidates, model_score);
   }
   rank.resize(std::min(rank.size(), n_finalists));
