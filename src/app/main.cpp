@@ -234,6 +234,7 @@ int main(int argc, char** argv) {
   rc->add_option("--robust", rec.robust, "Landmarks far off the fit lose weight (Cauchy, at this many times the measured noise; 0: off)")->capture_default_str();
   rc->add_option("--contour-sigma", rec.contour_sigma, "The jaw line's noise relative to the inner points'")->capture_default_str();
   rc->add_option("--jaw-slide", rec.jaw_slide, "How much a jaw-line point's error along the outline counts against its error across it (0: it slides freely, 1: a fixed point)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  rc->add_flag("--feature-offsets", rec.feature_offsets, "Landmarks of another convention than the model's: each feature (a brow, an eye, the nose's bridge or base, the outer or inner lips) may sit off the model's points by one shift, its spread measured from the fit (reported; the face's own points are what reprojection_px scores)");
   rc->add_option("--max-modes", rec.max_modes, "Fit only the first N modes (default: all)");
   rc->add_option("--texture-size", rec.texture_size, "Texture width and height in pixels")->capture_default_str();
   rc->add_option("--report", rec.report, "Write the fit (camera, pose, coefficients, reprojection error per landmark) as JSON");

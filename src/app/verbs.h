@@ -178,6 +178,7 @@ struct ReconstructArgs {
   bool sigma_given = false;  // --sigma on the command line: fixed, not estimated
   double contour_sigma = 3;  // the jaw line's, relative to that
   double jaw_slide = 0.2;    // the jaw line's error along the outline, relative to across it
+  bool feature_offsets = false;  // each feature (a brow, an eye, ...) may sit off the model's points
   int max_modes = -1;
   int texture_size = 1024;
   bool no_expressions = false, neutral = false;

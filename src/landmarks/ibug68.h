@@ -26,6 +26,17 @@ inline constexpr int kNoseBridge = 28, kNoseTip = 31;
 inline constexpr int kEyeOuterR = 37, kEyeOuterL = 46;  // the subject's right and left
 /// Whether point `number` is on the jaw line (an outline, marked by eye).
 constexpr bool on_jaw_line(int number) { return number >= kJawFirst && number <= kJawLast; }
+/// The features an annotator marks as one (300-W's own grouping): the right and left brow
+/// (18-22, 23-27), the nose's bridge and base (28-31, 32-36), the right and left eye (37-42,
+/// 43-48), the outer and inner lips (49-60, 61-68). The jaw line (an outline) is in none: -1.
+inline constexpr int kFeatureCount = 8;
+constexpr int feature_of(int number) {
+  constexpr int last[kFeatureCount] = {22, 27, 31, 36, 42, 48, 60, 68};
+  if (number <= kJawLast || number > kCount) return -1;
+  int g = 0;
+  while (number > last[g]) ++g;
+  return g;
+}
 /// The 0-based slot of iBUG number `number` in 68-point arrays.
 constexpr std::size_t ibug_index(int number) { return std::size_t(number - 1); }
 }  // namespace ibug

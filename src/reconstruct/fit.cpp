@@ -26,22 +26,24 @@ struct LinearPoint {
   Eigen::Matrix<double, 3, Eigen::Dynamic> B;
 };
 
-// Columns: the first K modes, then the first E expressions.
-LinearPoint linear_point(const FaceModel& model, int K, int E, const TemplatePoint& p) {
+// Columns: the first K modes, O feature offsets (3 per feature: `feature` >= 0 has its own
+// identity block), then the first E expressions.
+LinearPoint linear_point(const FaceModel& model, int K, int E, const TemplatePoint& p, int O, int feature) {
   LinearPoint lp;
   lp.m = p.on(model.mean.V, model.mean.F).transpose();
-  lp.B.resize(3, K + E);
+  lp.B = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, K + O + E);
   for (int j = 0; j < K; ++j) lp.B.col(j) = p.on(model.modes[std::size_t(j)].D, model.mean.F).transpose();
-  for (int e = 0; e < E; ++e) lp.B.col(K + e) = p.on(model.expressions[std::size_t(e)].D, model.mean.F).transpose();
+  if (feature >= 0) lp.B.block<3, 3>(0, K + 3 * feature).setIdentity();
+  for (int e = 0; e < E; ++e) lp.B.col(K + O + e) = p.on(model.expressions[std::size_t(e)].D, model.mean.F).transpose();
   return lp;
 }
 
-LinearPoint linear_vertex(const FaceModel& model, int K, int E, int v) {
+LinearPoint linear_vertex(const FaceModel& model, int K, int E, int v, int O) {
   LinearPoint lp;
   lp.m = model.mean.V.row(v).transpose();
-  lp.B.resize(3, K + E);
+  lp.B = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, K + O + E);
   for (int j = 0; j < K; ++j) lp.B.col(j) = model.modes[std::size_t(j)].D.row(v).transpose();
-  for (int e = 0; e < E; ++e) lp.B.col(K + e) = model.expressions[std::size_t(e)].D.row(v).transpose();
+  for (int e = 0; e < E; ++e) lp.B.col(K + O + e) = model.expressions[std::size_t(e)].D.row(v).transpose();
   return lp;
 }
 
@@ -114,7 +116,12 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   const auto t0 = std::chrono::steady_clock::now();
   const int K = o.max_modes < 0 ? int(model.modes.size()) : std::min<int>(o.max_modes, int(model.modes.size()));
   const int E = o.expressions ? int(model.expressions.size()) : 0;
-  const int Q = K + E;
+  // Feature offsets (FitOptions::feature_offsets): 3 unknowns per feature, between the modes
+  // and the expressions.
+  const int O = o.feature_offsets ? 3 * landmarks::ibug::kFeatureCount : 0;
+  double tau = o.feature_offset_tau;
+  if (O && !(tau > 0)) throw Error(source + ": feature_offset_tau must be positive");
+  const int Q = K + O + E;
   if (!(o.sigma > 0) || !(o.sigma_min > 0) || o.sigma_max < o.sigma_min || !(o.expression_sigma > 0))
     throw Error(source + ": the fit's noise levels must be positive (sigma, sigma_min <= sigma_max, expression_sigma)");
   if (o.camera == Camera::Kind::perspective && !(o.focal > 0))
@@ -164,7 +171,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
       (jaw.col(Eigen::Index(ibug_index(kJawFirst))) + jaw.col(Eigen::Index(ibug_index(kJawLast))) + jaw.col(Eigen::Index(ibug_index(kChin)))) / 3;
   for (Eigen::Index i = 0; i < n; ++i) {
     const int ib = r.ibug[std::size_t(i)];
-    fixed[std::size_t(i)] = lp[std::size_t(i)] = linear_point(model, K, E, *layout[ibug_index(ib)]);
+    fixed[std::size_t(i)] = lp[std::size_t(i)] = linear_point(model, K, E, *layout[ibug_index(ib)], O, O ? landmarks::ibug::feature_of(ib) : -1);
     if (!is_marched(ib)) continue;
     const int k = int(ibug_index(ib));  // its jaw column; neighbours clamped to the jaw's ends
     const Eigen::Vector2d tg = (jaw.col(std::min(k + 1, int(ibug_index(kJawLast)))) - jaw.col(std::max(k - 1, 0))).normalized();
@@ -178,7 +185,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
       const double w = frame.axes.col(2).dot(q);
       if (std::abs(d.dot(tg)) < 0.02 * h && d.dot(nrm) > -0.25 * h && d.dot(nrm) < 0.1 * h && w > depth - 0.1 * h &&
           w < depth + 0.4 * h)
-        candidates[std::size_t(i)].emplace_back(int(v), linear_vertex(model, K, E, int(v)));
+        candidates[std::size_t(i)].emplace_back(int(v), linear_vertex(model, K, E, int(v), O));
     }
   }
 
@@ -253,6 +260,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     for (Eigen::Index i = 0; i < n; ++i)
       res.segment<2>(2 * i) = weight[i] * frame_of[std::size_t(i)] * (projected(cam, c, pts, i) - r.observed.row(i).transpose());
     res.segment(2 * n, K) = c.head(K);
+    if (O) res.segment(2 * n + K, O) = c.segment(K, O) / (tau * h);
     res.tail(E) = expr_w * c.tail(E);
     return res;
   };
@@ -279,6 +287,7 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
       J.block(2 * i, 6, 2, Q) = Jp * cam.R * q.B;
     }
     J.block(2 * n, 6, K, K).setIdentity();
+    if (O) J.block(2 * n + K, 6 + K, O, O).diagonal().setConstant(1 / (tau * h));
     J.bottomRightCorner(E, E).diagonal().setConstant(expr_w);
     return J;
   };
@@ -328,8 +337,8 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
         // Expression weights held at a bound they are pushed against leave the step (an active
         // set): a step into the bound, clamped back, would only be refused again and again.
         for (int e = 0; e < E; ++e) {
-          const int k = 6 + K + e;
-          const double w = coef[K + e];
+          const int k = 6 + K + O + e;
+          const double w = coef[K + O + e];
           if ((w <= 0 && g[k] > 0) || (w >= 1 && g[k] < 0)) {
             H.row(k).setZero();
             H.col(k).setZero();
@@ -394,11 +403,24 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
   r.coefficient_norm_p99 = coefficient_norm_p99(K);
   const double lo = o.sigma_min * eye_px, hi = o.sigma_max * eye_px;
   bool strengthened = false;
+  bool tau_moved = false;
   for (int pass = 0; pass < 16; ++pass) {
     // A refit starts from the last one: its contour is nearly settled.
     fit_once(pass == 0 ? o.contour_rounds : std::min(2, o.contour_rounds));
     ++r.passes;
     r.noise_px = measured_noise_px();
+    if (O) {
+      // MacKay's update of the offsets' spread: their sum of squares over the number of offset
+      // parameters the landmarks determine, gamma = sum (1 - alpha Sigma_jj), Sigma = H^-1.
+      const Eigen::MatrixXd& J = jacobian(r.camera, coef, lp);
+      const Eigen::MatrixXd Sigma = normal_matrix(J).ldlt().solve(Eigen::MatrixXd::Identity(P, P));
+      const double alpha = 1 / std::pow(tau * h, 2);
+      double gamma = 0;
+      for (int j = 0; j < O; ++j) gamma += 1 - alpha * Sigma(6 + K + j, 6 + K + j);
+      const double next = std::clamp(coef.segment(K, O).norm() / std::sqrt(std::max(gamma, 0.5)) / h, 0.002, 0.1);
+      tau_moved = std::abs(next - tau) > 0.1 * tau;
+      tau = next;
+    }
     if (o.robust_c > 0) {
       // Landmarks far off the fitted face (another annotation convention, a detector's slip)
       // lose weight for the next pass: Cauchy weights on the residual in noise units.
@@ -412,7 +434,8 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
       strengthened = true;  // from here on the prior is never weakened again
       continue;
     }
-    const bool reweighting = o.robust_c > 0 && pass < 2;  // the robust weights need refits of their own
+    // The robust weights, and the offsets' spread while it moves, need refits of their own.
+    const bool reweighting = (o.robust_c > 0 && pass < 2) || (tau_moved && pass < 8);
     if ((!o.estimate_sigma || strengthened || pass >= 4) && !reweighting) break;
     const double next = o.estimate_sigma && !strengthened ? std::clamp(r.noise_px, lo, hi) : r.sigma_px;
     if (std::abs(next - r.sigma_px) < 0.05 * r.sigma_px && !reweighting) break;
@@ -421,12 +444,18 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
 
   r.coefficients = coef.head(K);
   r.expression_weights = coef.tail(E);
+  if (O) {
+    r.feature_offset_tau = tau;
+    r.feature_offsets = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(coef.data() + K, O / 3, 3);
+  }
   for (int e = 0; e < E; ++e) r.expression_names.push_back(model.expressions[std::size_t(e)].name);
   r.V_neutral = model_shape(model, r.coefficients);
   r.V = r.V_neutral;
   for (int e = 0; e < E; ++e) r.V += r.expression_weights[e] * model.expressions[std::size_t(e)].D;
   r.projected.resize(n, 2);
-  for (Eigen::Index i = 0; i < n; ++i) r.projected.row(i) = projected(r.camera, coef, lp, i).transpose();
+  Eigen::VectorXd face_coef = coef;  // the face's own points: without the features' offsets
+  face_coef.segment(K, O).setZero();
+  for (Eigen::Index i = 0; i < n; ++i) r.projected.row(i) = projected(r.camera, face_coef, lp, i).transpose();
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

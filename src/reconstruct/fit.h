@@ -50,6 +50,16 @@ struct FitOptions {
   bool expressions = true;     // solve the model's expression blendshapes too (when it has them)
   double expression_sigma = 0.3;  // prior on each expression weight, N(0, s^2) kept in [0, 1]
   double robust_c = 0;         // > 0: Cauchy weights per landmark, scale robust_c x the measured noise
+  // Another annotation convention: each feature an annotator marks as one (a brow, an eye, the
+  // nose's bridge or base, the outer or inner lips: landmarks::ibug::feature_of) may sit off the
+  // model's points by one shared 3D offset, N(0, tau^2 I), so that a convention's shift of a
+  // whole feature is not bent into the shape. tau starts at `feature_offset_tau` x h (h: nose
+  // bridge to chin of the mean) and is measured from the fit like the noise (empirical Bayes,
+  // MacKay's update), kept within [0.002, 0.1] h: landmarks of the model's own convention drive
+  // it to the floor. Off by default: on real photos it measures 0.02 h and more, and the face's
+  // own points then miss the photo's by more (docs/reconstruct.md).
+  bool feature_offsets = false;
+  double feature_offset_tau = 0.03;
   bool plausible = true;       // refit with a stronger prior while the shape is outside the model's 99 % region
   int contour_rounds = 6;      // landmark marching: re-choose the contour vertices this often
   int iterations = 12;         // Gauss-Newton steps per round
@@ -73,6 +83,8 @@ struct FitResult {
   std::vector<int> contour_vertex;  // per `ibug` row: the marched contour vertex, or -1
   double sigma_px = 0;           // the landmark noise the final fit assumed
   double noise_px = 0;           // the noise the residuals show (their RMS over the free degrees of freedom)
+  double feature_offset_tau = 0;  // feature_offsets: the offsets' spread the fit measured, x h (0: off)
+  Eigen::MatrixX3d feature_offsets;  // feature_offsets: #landmarks::ibug::kFeatureCount by 3, model units
   double coefficient_norm_p99 = 0;  // the model's 99 % region for `coefficients.norm()`
   int passes = 0;                // fits run (noise re-estimated, prior strengthened)
   double ms = 0;

@@ -10,6 +10,7 @@
 
 #include "core/files.h"
 #include "io/mesh_io.h"
+#include "landmarks/ibug68.h"
 #include "reconstruct/model.h"
 #include "reconstruct/reconstruct.h"
 #include "rig/rig.h"
@@ -269,6 +270,45 @@ TEST(Reconstruct, JawPointsSpacedOtherwiseAlongTheOutlineHardlyMoveTheFit) {
   EXPECT_NE(error_of([&] { reconstruct::fit_to_landmarks(m, exact, 640, 640, bad, "x.pts"); }).find("jaw_slide"), std::string::npos);
 }
 
+TEST(Reconstruct, FeatureOffsetsTakeAnotherConventionsBrowsOutOfTheShape) {
+  // Another annotator marks the brows on their upper edge: all ten brow points 8 px (3.2 mm)
+  // higher. Without feature offsets the fit bends the face to follow; with them the brows'
+  // shift is taken as the convention's, and the face moves less than half as much (measured:
+  // 0.98 mm without, 0.42 with). On the model's own points the offsets' spread falls to its
+  // floor and the face is as without them (0.007 mm apart).
+  const auto& m = sample_model();
+  const Eigen::MatrixXd V = face_of(m, {1.0, -0.7});
+  const reconstruct::Camera c = turned_camera(10);
+  const auto exact = project_points(m, V, c, /*jaw=*/true);
+  auto raised = exact;
+  for (int k = 18; k <= 27; ++k) raised.P(k - 1, 1) -= 8;  // image y points down
+  reconstruct::FitOptions plain, offsets;
+  offsets.feature_offsets = true;
+  const auto a = reconstruct::fit_to_landmarks(m, exact, 640, 640, plain, "exact");
+  const auto b = reconstruct::fit_to_landmarks(m, raised, 640, 640, plain, "raised brows");
+  const auto a2 = reconstruct::fit_to_landmarks(m, exact, 640, 640, offsets, "exact, offsets");
+  const auto b2 = reconstruct::fit_to_landmarks(m, raised, 640, 640, offsets, "raised brows, offsets");
+  const double bent = rms_after_similarity(b.V, a.V), kept = rms_after_similarity(b2.V, a2.V);
+  std::printf("brows marked 8 px higher: the face moves %.3f mm without feature offsets, %.3f with them; "
+              "tau %.4f h (exact) / %.4f h (raised); brows' offset up %.2f / %.2f mm; exact fits %.3f mm apart\n",
+              bent, kept, a2.feature_offset_tau, b2.feature_offset_tau, b2.feature_offsets(0, 1), b2.feature_offsets(1, 1),
+              rms_after_similarity(a2.V, a.V));
+  EXPECT_LT(kept, 0.5 * bent);
+  EXPECT_GT(bent, 0.2);
+  ASSERT_EQ(b2.feature_offsets.rows(), landmarks::ibug::kFeatureCount);
+  // Features 0 and 1, the brows: shifted up (+y, the model's mm), by a third of the 3.2 mm (one
+  // spread for all eight features, six of which did not move; measured 1.22 and 1.06).
+  EXPECT_GT(b2.feature_offsets(0, 1), 0.8);
+  EXPECT_GT(b2.feature_offsets(1, 1), 0.8);
+  EXPECT_LT(a2.feature_offset_tau, 0.005);
+  EXPECT_LT(rms_after_similarity(a2.V, a.V), 0.05);
+  EXPECT_EQ(a.feature_offset_tau, 0);  // off by default
+  EXPECT_EQ(landmarks::ibug::feature_of(9), -1);
+  EXPECT_EQ(landmarks::ibug::feature_of(18), 0);
+  EXPECT_EQ(landmarks::ibug::feature_of(36), 3);
+  EXPECT_EQ(landmarks::ibug::feature_of(68), 7);
+}
+
 TEST(Reconstruct, TextureTakesThePhotosColoursWhereTheFaceIsSeen) {
   const auto& m = sample_model();
   reconstruct::Camera c;
@@ -360,6 +400,16 @@ TEST(Reconstruct, CliWritesATexturedFaceAndAReportAndRefusesBadInput) {
   const auto report = nlohmann::json::parse(read_file(dir / "report.json"));
   EXPECT_EQ(report["landmarks"].size(), 68u);
   EXPECT_LT(report["reprojection_px"]["mean"].get<double>(), 2.0);
+  EXPECT_FALSE(report.contains("feature_offsets"));
+  // --feature-offsets reports each feature's shift and the spread measured.
+  r = test::run_cli(base + " --landmarks '" + (dir / "photo.pts").string() + "' --feature-offsets -o '" +
+                    (dir / "face-offsets.glb").string() + "' --report '" + (dir / "report-offsets.json").string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto with_offsets = nlohmann::json::parse(read_file(dir / "report-offsets.json"));
+  ASSERT_TRUE(with_offsets.contains("feature_offsets")) << with_offsets.dump();
+  EXPECT_EQ(with_offsets["feature_offsets"]["offsets"].size(), std::size_t(landmarks::ibug::kFeatureCount));
+  EXPECT_LT(with_offsets["feature_offsets"]["tau_h"].get<double>(), 0.005);  // the model's own points
+  EXPECT_LT(with_offsets["reprojection_px"]["mean"].get<double>(), 2.0);
   // The face from the photo takes a rig's expressions by transfer, like a scan.
   rig::write_rig(dir / "rig.glb", test::sample_rig(2));
   r = test::run_cli("transfer '" + (dir / "rig.glb").string() + "' --to '" + (dir / "face.glb").string() + "' -o '" +

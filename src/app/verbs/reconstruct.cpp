@@ -35,6 +35,7 @@ int run_reconstruct(const ReconstructArgs& a) {
   o.neutral = a.neutral;
   o.fit.contour_sigma_factor = a.contour_sigma;
   o.fit.jaw_slide = a.jaw_slide;
+  o.fit.feature_offsets = a.feature_offsets;
   o.fit.max_modes = a.max_modes;
   o.texture_size = a.texture_size;
   const landmarks::Points2D pts = landmarks::read_pts(a.landmarks);
