@@ -36,6 +36,14 @@ double RigidTransform::rotation_degrees() const {
   return std::acos(c) * 180.0 / std::numbers::pi;
 }
 
+Eigen::Matrix3d kabsch_rotation(const Eigen::Matrix3d& H) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  // A reflection would fit a mirrored face: keep det(R) = +1.
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;
+  return svd.matrixV() * D * svd.matrixU().transpose();
+}
+
 RigidTransform weighted_procrustes(const Eigen::MatrixXd& P, const Eigen::MatrixXd& Q, const Eigen::VectorXd& w_in,
                                    bool with_scale) {
   if (P.rows() != Q.rows() || P.cols() != 3 || Q.cols() != 3)
@@ -48,15 +56,11 @@ RigidTransform weighted_procrustes(const Eigen::MatrixXd& P, const Eigen::Matrix
   const Eigen::RowVector3d mp = (w.transpose() * P) / W, mq = (w.transpose() * Q) / W;
   const Eigen::MatrixXd A = P.rowwise() - mp, B = Q.rowwise() - mq;
   const Eigen::Matrix3d H = A.transpose() * w.asDiagonal() * B;  // sum w a b^T
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  // A reflection would fit a mirrored face: keep det(R) = +1.
-  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;
   RigidTransform T;
-  T.R = svd.matrixV() * D * svd.matrixU().transpose();
+  T.R = kabsch_rotation(H);
   if (with_scale) {
     const double var = (A.array().square().rowwise().sum().matrix().transpose() * w)(0) / W;
-    T.scale = var > 0 ? (svd.singularValues().asDiagonal() * D).trace() / W / var : 1.0;
+    T.scale = var > 0 ? (T.R * H).trace() / W / var : 1.0;  // tr(R H) = tr(D S), S the singular values
   }
   T.t = mq.transpose() - T.scale * (T.R * mp.transpose());
   return T;

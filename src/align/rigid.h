@@ -20,6 +20,10 @@ struct RigidTransform {
   double rotation_degrees() const;  // angle of R
 };
 
+/// The rotation R (det +1) minimising sum_i w_i |R a_i - b_i|^2, from H = sum_i w_i a_i b_i^T
+/// (3 by 3; Kabsch: H = U S V^T, R = V diag(1, 1, det(V U^T)) U^T).
+Eigen::Matrix3d kabsch_rotation(const Eigen::Matrix3d& H);
+
 /// The transform T minimising sum_i w_i |T(P_i) - Q_i|^2. P, Q #N by 3 corresponding rows,
 /// w #N non-negative weights (empty: all 1). With `with_scale`, a uniform scale too.
 RigidTransform weighted_procrustes(const Eigen::MatrixXd& P, const Eigen::MatrixXd& Q,

@@ -140,6 +140,36 @@ TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen:
         for (int q = 0; q < 3; ++q) pre.pair_at.push_back(at(3 * int(a.col()), 3 * int(b.col()) + q));
   }
   pre.pair_start[std::size_t(n)] = int(pre.pair_at.size());
+  {
+    // The nodes' edges, for the as-rigid-as-possible term: each once, and where its 3x3 blocks
+    // add into H (inside the prior's pattern: the Laplacian's square couples neighbours).
+    std::vector<std::pair<int, int>> es;
+    for (Eigen::Index f = 0; f < node_F.rows(); ++f)
+      for (int c = 0; c < 3; ++c) {
+        int a = node_F(f, c), b = node_F(f, (c + 1) % 3);
+        if (a > b) std::swap(a, b);
+        es.emplace_back(a, b);
+      }
+    std::sort(es.begin(), es.end());
+    es.erase(std::unique(es.begin(), es.end()), es.end());
+    pre.node_edges.resize(Eigen::Index(es.size()), 2);
+    pre.node_edges_at.assign(std::size_t(nodes), {});
+    pre.edge_weight.resize(Eigen::Index(es.size()));
+    for (std::size_t e = 0; e < es.size(); ++e)
+      pre.edge_weight[Eigen::Index(e)] = std::max((P0.row(es[e].first) - P0.row(es[e].second)).squaredNorm(), 1e-12);
+    if (!es.empty()) pre.edge_weight = pre.edge_weight.mean() * pre.edge_weight.cwiseInverse();
+    for (std::size_t e = 0; e < es.size(); ++e) {
+      const auto [a, b] = es[e];
+      pre.node_edges(Eigen::Index(e), 0) = a, pre.node_edges(Eigen::Index(e), 1) = b;
+      pre.node_edges_at[std::size_t(a)].push_back(int(e)), pre.node_edges_at[std::size_t(b)].push_back(int(e));
+      for (int d = 0; d < 3; ++d) {
+        pre.edge_at.push_back(at(3 * a + d, 3 * a + d));
+        pre.edge_at.push_back(at(3 * b + d, 3 * b + d));
+        pre.edge_at.push_back(at(3 * a + d, 3 * b + d));
+        pre.edge_at.push_back(at(3 * b + d, 3 * a + d));
+      }
+    }
+  }
   return pre;
 }
 
@@ -288,10 +318,47 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   // The pattern is that of every vertex matched (unmatched ones add zeros): analysed once.
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   Eigen::SparseMatrix<double> H = pre.H;
+  // The as-rigid-as-possible term's right-hand side (its matrix is fixed: added in assemble):
+  // each node's rotation from its edges now against at rest (the local step), each edge's rest
+  // vector turned by its two nodes' mean rotation, less the rest vector itself.
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nodes, 3);
+  std::vector<Eigen::Matrix3d> node_R(static_cast<std::size_t>(nodes));
+  auto arap_rhs = [&] {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * nodes);
+    if (!(o.arap_weight > 0)) return g;
+    auto rest = [&](Eigen::Index e) {
+      return Eigen::Vector3d((X0.row(pre.node_edges(e, 0)) - X0.row(pre.node_edges(e, 1))).transpose());
+    };
+    for (Eigen::Index i = 0; i < nodes; ++i) {
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();  // sum over its edges of rest now^T, in strain
+      for (int e : pre.node_edges_at[std::size_t(i)]) {
+        const Eigen::Vector3d e0 = rest(e);
+        const Eigen::Vector3d now = e0 + (D.row(pre.node_edges(e, 0)) - D.row(pre.node_edges(e, 1))).transpose();
+        cov += pre.edge_weight[e] * e0 * now.transpose();
+      }
+      node_R[std::size_t(i)] = align::kabsch_rotation(cov);
+    }
+    for (Eigen::Index e = 0; e < pre.node_edges.rows(); ++e) {
+      const int a = pre.node_edges(e, 0), b = pre.node_edges(e, 1);
+      const Eigen::Vector3d e0 = rest(e);
+      const double we = o.arap_weight * pre.edge_weight[e];
+      const Eigen::Vector3d turn = (0.5 * (node_R[std::size_t(a)] + node_R[std::size_t(b)]) - Eigen::Matrix3d::Identity()) * e0;
+      g.segment<3>(3 * a) += we * turn, g.segment<3>(3 * b) -= we * turn;
+    }
+    return g;
+  };
   auto assemble = [&](double lambda, Eigen::VectorXd& g) {
     double* value = H.valuePtr();
     std::fill(value, value + H.nonZeros(), 0.0);
     g = Eigen::VectorXd::Zero(3 * nodes);
+    if (o.arap_weight > 0)  // E = beta sum_e w_e |D_a - D_b - (R_e - I) e0|^2: a graph Laplacian
+      for (Eigen::Index e = 0; e < pre.node_edges.rows(); ++e) {
+        const double we = o.arap_weight * pre.edge_weight[e];
+        for (int d = 0; d < 3; ++d) {
+          const int* at4 = pre.edge_at.data() + 12 * e + 4 * d;
+          value[at4[0]] += we, value[at4[1]] += we, value[at4[2]] -= we, value[at4[3]] -= we;
+        }
+      }
     std::size_t e = 0;
     for (int k = 0; k < pre.LtL.outerSize(); ++k)
       for (Eigen::SparseMatrix<double>::InnerIterator it(pre.LtL, k); it; ++it, ++e)
@@ -325,7 +392,6 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   };
   double match_ms = 0, solve_ms = 0;
   bool analysed = false;
-  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nodes, 3);
   for (double lambda : o.stiffness) {
     for (int it = 0; it < o.iterations_per_stiffness; ++it) {
       auto tp = Clock::now();
@@ -338,7 +404,7 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
       solver.factorize(H);
       if (solver.info() != Eigen::Success)
         throw Error(source + ": the tracking system could not be solved (is the neutral's mesh degenerate?)");
-      const Eigen::VectorXd d = solver.solve(g);
+      const Eigen::VectorXd d = solver.solve(g + arap_rhs());  // the rotations of the last solve
       for (Eigen::Index k = 0; k < nodes; ++k) D.row(k) = d.segment<3>(3 * k).transpose();
       X = X0 + pre.S * D;
       solve_ms += ms_since(tp);

@@ -62,6 +62,13 @@ struct TrackOptions {
   double min_normal_cos = 0.5;       // matches whose scan normal turns more than 60 degrees are refused
   double edge_clearance = 0.03;      // a contour landmark this close to the scan's border (times h) has mu -> 0
   double snap_reach = 0.5;           // final move onto the scan along the normal: local edge lengths
+  // beta of a weak as-rigid-as-possible term beside the thin plate: each node edge's change
+  // against its rest edge turned by its two nodes' rotations, in units of the mean node edge
+  // (relative strain). The thin plate costs nothing for a locally affine motion, stretch and shear
+  // included; this keeps a little of the skin's metric where the scan says nothing along it.
+  // Measured on sim-dev's 27 expression scans (docs/correspondence.md): 0.955 -> 0.942 mm mean
+  // drift at 0.05; 0.1 0.945, 0.3 0.980, 1 1.102 (stretch resisted); 0: off.
+  double arap_weight = 0.05;
 };
 
 /// Built once per neutral, reused for every expression. The displacement lives on a coarser
@@ -79,6 +86,10 @@ struct TrackPrecomputation {
   std::vector<int> prior_at;  // per stored entry of LtL (storage order): value index of (3r+d, 3c+d), d = 0..2
   std::vector<int> pair_at;   // per fine vertex, per pair (a, b) of its row of S: value index of (3a, 3b+q), q = 0..2
   std::vector<int> pair_start;  // #V + 1: where each fine vertex's pairs begin in pair_at (3 ints a pair)
+  Eigen::MatrixXi node_edges;   // #E by 2 the nodes' edges (a < b)
+  std::vector<int> edge_at;     // per edge, per coordinate d: value indices of (a,a), (b,b), (a,b), (b,a) at d
+  std::vector<std::vector<int>> node_edges_at;  // #C: the edges (rows of node_edges) at each node
+  Eigen::VectorXd edge_weight;  // #E the mean squared node edge over each edge's own: strain, not length
 };
 
 /// P0 #V by 3, F #F by 3: the neutral's correspondence, the template subdivided by `steps`
