@@ -30,6 +30,8 @@ constexpr bool on_jaw_line(int number) { return number >= kJawFirst && number <=
 /// (18-22, 23-27), the nose's bridge and base (28-31, 32-36), the right and left eye (37-42,
 /// 43-48), the outer and inner lips (49-60, 61-68). The jaw line (an outline) is in none: -1.
 inline constexpr int kFeatureCount = 8;
+inline constexpr std::array<const char*, kFeatureCount> kFeatureNames = {
+    "brow_r", "brow_l", "nose_bridge", "nose_base", "eye_r", "eye_l", "lips_outer", "lips_inner"};
 constexpr int feature_of(int number) {
   constexpr int last[kFeatureCount] = {22, 27, 31, 36, 42, 48, 60, 68};
   if (number <= kJawLast || number > kCount) return -1;

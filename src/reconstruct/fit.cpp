@@ -384,18 +384,28 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     }
   };
 
-  // The noise the residuals show: their sum of squares (each landmark in its own noise units)
-  // over the degrees of freedom the prior leaves free, 2n - tr(H^-1 H_data).
-  auto measured_noise_px = [&] {
+  // What the landmarks determine: per unknown, diag(H^-1 H_data), the share of its estimate
+  // that comes from the data rather than the prior (H_data: H without the prior's diagonal).
+  // Their sum is the degrees of freedom the fit uses. The noise the residuals show is their sum
+  // of squares (each landmark in its own noise units) over the degrees of freedom left,
+  // 2n - tr(H^-1 H_data); the feature offsets' share is MacKay's gamma for their spread.
+  struct Measured {
+    double noise_px = 0;
+    double offsets_determined = 0;
+  };
+  auto measure = [&] {
     const Eigen::VectorXd res = residuals(r.camera, coef, lp);
     const Eigen::MatrixXd& J = jacobian(r.camera, coef, lp);
     const Eigen::MatrixXd H = normal_matrix(J);
-    Eigen::MatrixXd H_data = H;  // H without the prior's diagonal
+    Eigen::MatrixXd H_data = H;
     H_data.diagonal().tail(Q) -= J.bottomRightCorner(Q, Q).diagonal().cwiseAbs2();
-    const double used = H.ldlt().solve(H_data).trace();
+    const Eigen::VectorXd determined = H.ldlt().solve(H_data).diagonal();
     double ss = 0;
     for (Eigen::Index i = 0; i < n; ++i) ss += (res.segment<2>(2 * i) * r.sigma_px).squaredNorm();
-    return std::sqrt(ss / std::max(1.0, robust.dot(dof) - used));
+    Measured m;
+    m.noise_px = std::sqrt(ss / std::max(1.0, robust.dot(dof) - determined.sum()));
+    m.offsets_determined = determined.segment(6 + K, O).sum();
+    return m;
   };
 
   // Empirical Bayes: fit, measure the noise, refit with it until it settles; then, while the
@@ -408,16 +418,12 @@ FitResult fit_to_landmarks(const FaceModel& model, const landmarks::Points2D& po
     // A refit starts from the last one: its contour is nearly settled.
     fit_once(pass == 0 ? o.contour_rounds : std::min(2, o.contour_rounds));
     ++r.passes;
-    r.noise_px = measured_noise_px();
+    const Measured m = measure();
+    r.noise_px = m.noise_px;
     if (O) {
       // MacKay's update of the offsets' spread: their sum of squares over the number of offset
-      // parameters the landmarks determine, gamma = sum (1 - alpha Sigma_jj), Sigma = H^-1.
-      const Eigen::MatrixXd& J = jacobian(r.camera, coef, lp);
-      const Eigen::MatrixXd Sigma = normal_matrix(J).ldlt().solve(Eigen::MatrixXd::Identity(P, P));
-      const double alpha = 1 / std::pow(tau * h, 2);
-      double gamma = 0;
-      for (int j = 0; j < O; ++j) gamma += 1 - alpha * Sigma(6 + K + j, 6 + K + j);
-      const double next = std::clamp(coef.segment(K, O).norm() / std::sqrt(std::max(gamma, 0.5)) / h, 0.002, 0.1);
+      // parameters the landmarks determine.
+      const double next = std::clamp(coef.segment(K, O).norm() / std::sqrt(std::max(m.offsets_determined, 0.5)) / h, 0.002, 0.1);
       tau_moved = std::abs(next - tau) > 0.1 * tau;
       tau = next;
     }

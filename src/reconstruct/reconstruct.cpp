@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <iterator>
 
 #include "core/error.h"
 #include "landmarks/ibug68.h"
@@ -68,11 +67,9 @@ nlohmann::ordered_json reconstruction_report(const Reconstruction& r) {
   j["passes"] = f.passes;
   if (f.feature_offset_tau > 0) {
     // FitOptions::feature_offsets: each feature's shift from the model's points, in the face's units.
-    static constexpr const char* kFeature[] = {"brow_r", "brow_l", "nose_bridge", "nose_base", "eye_r", "eye_l", "lips_outer", "lips_inner"};
-    static_assert(std::size(kFeature) == landmarks::ibug::kFeatureCount);
     nlohmann::ordered_json off = nlohmann::ordered_json::object();
     for (Eigen::Index g = 0; g < f.feature_offsets.rows(); ++g)
-      off[kFeature[g]] = {f.feature_offsets(g, 0), f.feature_offsets(g, 1), f.feature_offsets(g, 2)};
+      off[landmarks::ibug::kFeatureNames[std::size_t(g)]] = {f.feature_offsets(g, 0), f.feature_offsets(g, 1), f.feature_offsets(g, 2)};
     j["feature_offsets"] = {{"tau_h", f.feature_offset_tau}, {"units", r.face.units}, {"offsets", off}};
   }
   j["texture"] = {{"seen", r.texture.seen}, {"mirrored", r.texture.mirrored}, {"filled", r.texture.filled}};
