@@ -153,7 +153,6 @@ TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen:
     std::sort(es.begin(), es.end());
     es.erase(std::unique(es.begin(), es.end()), es.end());
     pre.node_edges.resize(Eigen::Index(es.size()), 2);
-    pre.node_edges_at.assign(std::size_t(nodes), {});
     pre.edge_weight.resize(Eigen::Index(es.size()));
     for (std::size_t e = 0; e < es.size(); ++e)
       pre.edge_weight[Eigen::Index(e)] = std::max((P0.row(es[e].first) - P0.row(es[e].second)).squaredNorm(), 1e-12);
@@ -161,7 +160,6 @@ TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen:
     for (std::size_t e = 0; e < es.size(); ++e) {
       const auto [a, b] = es[e];
       pre.node_edges(Eigen::Index(e), 0) = a, pre.node_edges(Eigen::Index(e), 1) = b;
-      pre.node_edges_at[std::size_t(a)].push_back(int(e)), pre.node_edges_at[std::size_t(b)].push_back(int(e));
       for (int d = 0; d < 3; ++d) {
         pre.edge_at.push_back(at(3 * a + d, 3 * a + d));
         pre.edge_at.push_back(at(3 * b + d, 3 * b + d));
@@ -322,27 +320,27 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   // each node's rotation from its edges now against at rest (the local step), each edge's rest
   // vector turned by its two nodes' mean rotation, less the rest vector itself.
   Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nodes, 3);
+  const Eigen::Index n_edges = pre.node_edges.rows();
+  Eigen::MatrixXd rest(n_edges, 3);  // the edges at rest: the neutral's, turned with the head
+  for (Eigen::Index e = 0; e < n_edges; ++e) rest.row(e) = X0.row(pre.node_edges(e, 0)) - X0.row(pre.node_edges(e, 1));
   std::vector<Eigen::Matrix3d> node_R(static_cast<std::size_t>(nodes));
   auto arap_rhs = [&] {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * nodes);
     if (!(o.arap_weight > 0)) return g;
-    auto rest = [&](Eigen::Index e) {
-      return Eigen::Vector3d((X0.row(pre.node_edges(e, 0)) - X0.row(pre.node_edges(e, 1))).transpose());
-    };
-    for (Eigen::Index i = 0; i < nodes; ++i) {
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();  // sum over its edges of rest now^T, in strain
-      for (int e : pre.node_edges_at[std::size_t(i)]) {
-        const Eigen::Vector3d e0 = rest(e);
-        const Eigen::Vector3d now = e0 + (D.row(pre.node_edges(e, 0)) - D.row(pre.node_edges(e, 1))).transpose();
-        cov += pre.edge_weight[e] * e0 * now.transpose();
-      }
-      node_R[std::size_t(i)] = align::kabsch_rotation(cov);
-    }
-    for (Eigen::Index e = 0; e < pre.node_edges.rows(); ++e) {
+    // Each node's sum over its edges of rest now^T, in strain; an edge adds the same to both ends.
+    std::vector<Eigen::Matrix3d> cov(static_cast<std::size_t>(nodes), Eigen::Matrix3d::Zero());
+    for (Eigen::Index e = 0; e < n_edges; ++e) {
       const int a = pre.node_edges(e, 0), b = pre.node_edges(e, 1);
-      const Eigen::Vector3d e0 = rest(e);
+      const Eigen::Vector3d e0 = rest.row(e).transpose();
+      const Eigen::Matrix3d c = pre.edge_weight[e] * e0 * (e0 + (D.row(a) - D.row(b)).transpose()).transpose();
+      cov[std::size_t(a)] += c, cov[std::size_t(b)] += c;
+    }
+    for (Eigen::Index i = 0; i < nodes; ++i) node_R[std::size_t(i)] = align::kabsch_rotation(cov[std::size_t(i)]);
+    for (Eigen::Index e = 0; e < n_edges; ++e) {
+      const int a = pre.node_edges(e, 0), b = pre.node_edges(e, 1);
       const double we = o.arap_weight * pre.edge_weight[e];
-      const Eigen::Vector3d turn = (0.5 * (node_R[std::size_t(a)] + node_R[std::size_t(b)]) - Eigen::Matrix3d::Identity()) * e0;
+      const Eigen::Vector3d turn =
+          (0.5 * (node_R[std::size_t(a)] + node_R[std::size_t(b)]) - Eigen::Matrix3d::Identity()) * rest.row(e).transpose();
       g.segment<3>(3 * a) += we * turn, g.segment<3>(3 * b) -= we * turn;
     }
     return g;
@@ -352,7 +350,7 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
     std::fill(value, value + H.nonZeros(), 0.0);
     g = Eigen::VectorXd::Zero(3 * nodes);
     if (o.arap_weight > 0)  // E = beta sum_e w_e |D_a - D_b - (R_e - I) e0|^2: a graph Laplacian
-      for (Eigen::Index e = 0; e < pre.node_edges.rows(); ++e) {
+      for (Eigen::Index e = 0; e < n_edges; ++e) {
         const double we = o.arap_weight * pre.edge_weight[e];
         for (int d = 0; d < 3; ++d) {
           const int* at4 = pre.edge_at.data() + 12 * e + 4 * d;

@@ -66,8 +66,9 @@ struct TrackOptions {
   // against its rest edge turned by its two nodes' rotations, in units of the mean node edge
   // (relative strain). The thin plate costs nothing for a locally affine motion, stretch and shear
   // included; this keeps a little of the skin's metric where the scan says nothing along it.
-  // Measured on sim-dev's 27 expression scans (docs/correspondence.md): 0.955 -> 0.942 mm mean
-  // drift at 0.05; 0.1 0.945, 0.3 0.980, 1 1.102 (stretch resisted); 0: off.
+  // Measured on sim-dev's 27 expression scans (docs/correspondence.md): 0.955 -> 0.943 mm mean
+  // drift at 0.05; 0.1 0.945, 0.3 0.980, 1 1.102 (stretch resisted; those with the rotations
+  // fitted to unweighted edges); 0: off.
   double arap_weight = 0.05;
 };
 
@@ -88,7 +89,6 @@ struct TrackPrecomputation {
   std::vector<int> pair_start;  // #V + 1: where each fine vertex's pairs begin in pair_at (3 ints a pair)
   Eigen::MatrixXi node_edges;   // #E by 2 the nodes' edges (a < b)
   std::vector<int> edge_at;     // per edge, per coordinate d: value indices of (a,a), (b,b), (a,b), (b,a) at d
-  std::vector<std::vector<int>> node_edges_at;  // #C: the edges (rows of node_edges) at each node
   Eigen::VectorXd edge_weight;  // #E the mean squared node edge over each edge's own: strain, not length
 };
 
