@@ -274,7 +274,7 @@ TEST(Reconstruct, FeatureOffsetsTakeAnotherConventionsBrowsOutOfTheShape) {
   // Another annotator marks the brows on their upper edge: all ten brow points 8 px (3.2 mm)
   // higher. Without feature offsets the fit bends the face to follow; with them the brows'
   // shift is taken as the convention's, and the face moves less than half as much (measured:
-  // 0.98 mm without, 0.42 with). On the model's own points the offsets' spread falls to its
+  // 0.99 mm without, 0.44 with). On the model's own points the offsets' spread falls to its
   // floor and the face is as without them (0.007 mm apart).
   const auto& m = sample_model();
   const Eigen::MatrixXd V = face_of(m, {1.0, -0.7});
@@ -297,7 +297,7 @@ TEST(Reconstruct, FeatureOffsetsTakeAnotherConventionsBrowsOutOfTheShape) {
   EXPECT_GT(bent, 0.2);
   ASSERT_EQ(b2.feature_offsets.rows(), landmarks::ibug::kFeatureCount);
   // Features 0 and 1, the brows: shifted up (+y, the model's mm), by a third of the 3.2 mm (one
-  // spread for all eight features, six of which did not move; measured 1.22 and 1.06).
+  // spread for all eight features, six of which did not move; measured 1.19 and 1.03).
   EXPECT_GT(b2.feature_offsets(0, 1), 0.8);
   EXPECT_GT(b2.feature_offsets(1, 1), 0.8);
   EXPECT_LT(a2.feature_offset_tau, 0.005);
