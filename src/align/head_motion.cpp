@@ -89,7 +89,7 @@ HeadMotion head_motion(const HeadReference& ref, const Eigen::MatrixXd& face, co
 
   // Phase 2, the skull's skin joins: Gauss-Newton on (small turn w about the face's centre c,
   // shift s), the face's weights held from phase 1, the skull's reweighted every round.
-  const std::vector<bool> border_face = geometry::faces_touching_border(scan.F(), scan.V().rows());
+  const std::vector<bool>& border_face = scan.faces_touching_border();
   const Eigen::Vector3d c = face.colwise().mean().transpose();
   const double reach = o.reach * ref.h, min_sigma = o.min_sigma * ref.h;
   std::vector<double> residual;

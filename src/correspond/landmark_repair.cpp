@@ -12,9 +12,9 @@
 namespace facerig::correspond {
 
 LandmarkRepair repair_edge_landmarks(const landmarks::Landmarks& neutral, landmarks::Landmarks& expr,
-                                     const Mesh& scan, const geometry::MeshQuery& query, double edge_fraction) {
+                                     const geometry::MeshQuery& query, double edge_fraction) {
   LandmarkRepair out;
-  const Eigen::VectorXd to_border = landmark_border_distance(expr, scan);  // infinite without a border
+  const Eigen::VectorXd to_border = landmark_border_distance(expr, query);  // infinite without a border
   const double tolerance = edge_fraction * landmarks::face_size(expr);
   std::vector<bool> unreliable(landmarks::kCount, false);
   for (int k = 0; k < landmarks::kContourCount; ++k)

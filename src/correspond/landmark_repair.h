@@ -19,13 +19,13 @@ struct LandmarkRepair {
   double rigid_rms = 0;         // fit of the rigid alignment on the stable points
 };
 
-/// Contour landmarks (ids 0..13) of `expression` lying within `edge_fraction` * h of an
-/// edge of `scan` (where an annotator can only click the edge) are replaced by: the neutral's landmark moved by the rigid
+/// Contour landmarks (ids 0..13) of `expression` lying within `edge_fraction` * h of a
+/// border of the scan (`scan_query`, where an annotator can only click the edge) are replaced by: the neutral's landmark moved by the rigid
 /// motion between the two captures (Kabsch on stable points: eye corners, nose, temples,
 /// forehead) plus the Gaussian-weighted non-rigid displacement of the reliable landmarks
 /// near it, then put on the closest point of the scan.
 LandmarkRepair repair_edge_landmarks(const landmarks::Landmarks& neutral, landmarks::Landmarks& expression,
-                                     const Mesh& scan, const geometry::MeshQuery& scan_query,
+                                     const geometry::MeshQuery& scan_query,
                                      double edge_fraction = 0.005);
 
 }  // namespace facerig::correspond

@@ -23,7 +23,7 @@ CaptureResult correspond_capture(const io::Subject& s, const io::CaptureEntry& e
   io::Capture cap = io::load_capture(s, e, all_textures);
   c.read_ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
   const geometry::MeshQuery& q = *cap.surface;  // built by load_capture
-  if (neutral_landmarks) c.repair = repair_edge_landmarks(*neutral_landmarks, cap.landmarks, cap.mesh, q);
+  if (neutral_landmarks) c.repair = repair_edge_landmarks(*neutral_landmarks, cap.landmarks, q);
   c.result = correspond(cap.mesh, q, cap.landmarks, options, e.mesh.string());
   if (head) c.head = align::head_motion(*head, c.result.mesh.V, q);
   if (landmarks_out) *landmarks_out = cap.landmarks;

@@ -205,7 +205,7 @@ std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const
                                double tolerance) {
   // A point on the rim itself (on a border edge or at a border vertex) is where a vertex the
   // scan did not see collapses; one inside a triangle that touches the border is still skin.
-  const geometry::Borders rim = geometry::find_borders(scan.F, scan.V.rows());
+  const geometry::Borders& rim = query.borders();
   auto on_rim = [&](const geometry::SurfacePoint& p) {
     int zeros = 0, last = -1;
     for (int k = 0; k < 3; ++k)
@@ -231,13 +231,13 @@ std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const
   return {seen.begin(), seen.end()};
 }
 
-Eigen::VectorXd landmark_border_distance(const landmarks::Landmarks& lm, const Mesh& scan) {
-  const auto edges = geometry::border_edges(scan.F);
+Eigen::VectorXd landmark_border_distance(const landmarks::Landmarks& lm, const geometry::MeshQuery& scan) {
+  const auto edges = geometry::border_edges(scan.F(), scan.borders());
   Eigen::VectorXd d = Eigen::VectorXd::Constant(landmarks::kCount, std::numeric_limits<double>::infinity());
   for (int k = 0; k < landmarks::kCount; ++k) {
     const Eigen::Vector3d p = lm[k].transpose();
     for (const auto& [a, b] : edges) {
-      const Eigen::Vector3d A = scan.V.row(a), B = scan.V.row(b);
+      const Eigen::Vector3d A = scan.V().row(a), B = scan.V().row(b);
       const double len2 = (B - A).squaredNorm();
       const double s = len2 > 0 ? std::clamp((p - A).dot(B - A) / len2, 0.0, 1.0) : 0.0;
       d[k] = std::min(d[k], (A + s * (B - A) - p).norm());
@@ -265,13 +265,13 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   // Phase 1, what the scan can say: its normals and its border (holes, the edge of the view),
   // where a closest point is not the skin's point but only the last one seen.
   const Eigen::MatrixXd scan_fn = scan_face_normals(scan, query, lm);
-  const std::vector<bool> border_face = geometry::faces_touching_border(scan.F, scan.V.rows());
+  const std::vector<bool>& border_face = query.faces_touching_border();
 
   // Phase 2, how sure each landmark is: a contour point clicked on the scan's border is the last
   // point the scanner saw, not the same skin point as the neutral's, so it fades out near the
   // border. (The lips' and eyelids' points lie on borders of their own, the mouth and the eyes:
   // those are the skin's edges, and count in full.)
-  const Eigen::VectorXd border_d = landmark_border_distance(lm, scan);
+  const Eigen::VectorXd border_d = landmark_border_distance(lm, query);
   Eigen::VectorXd mu = Eigen::VectorXd::Constant(landmarks::kCount, o.landmark_weight);
   if (o.edge_clearance > 0)
     for (int k = 0; k < landmarks::kContourCount; ++k)
@@ -298,12 +298,20 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   const double reach = o.max_distance * h;
   Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
   Eigen::MatrixXd foot = Eigen::MatrixXd::Zero(n, 3), normal = Eigen::MatrixXd::Zero(n, 3);
+  // Each vertex's closest point last time bounds this time's search: the old point is at most
+  // its old distance plus the vertex's move away, so the search starts tight (the same answers;
+  // the unbounded start searched every triangle within the reach and cost a third of the solve).
+  Eigen::VectorXd found_at = Eigen::VectorXd::Constant(n, reach);  // last distance, or the reach
+  Eigen::MatrixXd found_from = X;
   auto find_matches = [&] {
     const Eigen::MatrixXd N = vertex_normals(X, pre.F);
     tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, n, 256), [&](const auto& range) {
       for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
         w[i] = 0;
-        const auto c = query.closest_point(X.row(i).transpose(), reach);
+        const double bound = std::min(reach, found_at[i] + (X.row(i) - found_from.row(i)).norm() + 1e-9 * h);
+        const auto c = query.closest_point(X.row(i).transpose(), bound);
+        found_at[i] = c ? c->distance : reach;
+        found_from.row(i) = X.row(i);
         if (!c || border_face[std::size_t(c->face)]) continue;
         const Eigen::RowVector3d ns = scan_fn.row(c->face);
         if (ns.dot(N.row(i)) < o.min_normal_cos) continue;

@@ -130,8 +130,8 @@ int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<
 std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const geometry::MeshQuery& scan_query,
                                double tolerance);
 
-/// Distance of each landmark to the scan's border (its holes and the edge of what it saw);
-/// infinity for a scan without border. #48.
-Eigen::VectorXd landmark_border_distance(const landmarks::Landmarks& landmarks, const Mesh& scan);
+/// Distance of each landmark to the scan's border (its holes and the edge of what it saw; the
+/// query's borders()); infinity for a scan without border. #48.
+Eigen::VectorXd landmark_border_distance(const landmarks::Landmarks& landmarks, const geometry::MeshQuery& scan);
 
 }  // namespace facerig::correspond

@@ -58,6 +58,19 @@ MeshQuery::MeshQuery(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
 
 MeshQuery::~MeshQuery() = default;
 
+const Borders& MeshQuery::borders() const {
+  std::call_once(borders_once_, [this] {
+    borders_ = find_borders(F_, V_.rows());
+    border_faces_ = geometry::faces_touching_border(F_, borders_);
+  });
+  return borders_;
+}
+
+const std::vector<bool>& MeshQuery::faces_touching_border() const {
+  borders();
+  return border_faces_;
+}
+
 const NearestPoints& MeshQuery::used_vertices() const {
   std::call_once(used_vertices_once_, [this] {
     std::vector<bool> used(std::size_t(V_.rows()), false);

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "geometry/nearest_points.h"
+#include "geometry/topology.h"
 
 namespace facerig::geometry {
 
@@ -43,6 +44,12 @@ class MeshQuery {
   const Eigen::MatrixXd& V() const { return V_; }
   const Eigen::MatrixXi& F() const { return F_; }
 
+  /// The mesh's borders (find_borders of F), found on the first call and kept: a scan's
+  /// outline and holes, which every stage that matches against it asks for.
+  const Borders& borders() const;
+  /// The triangles with a vertex on a border (faces_touching_border), kept likewise.
+  const std::vector<bool>& faces_touching_border() const;
+
  private:
   Eigen::MatrixXd V_;
   Eigen::MatrixXi F_;
@@ -52,6 +59,9 @@ class MeshQuery {
   // Built lazily: many users only ever ask bounded queries.
   mutable std::unique_ptr<NearestPoints> used_vertices_;
   mutable std::once_flag used_vertices_once_;
+  mutable Borders borders_;
+  mutable std::vector<bool> border_faces_;
+  mutable std::once_flag borders_once_;
   const NearestPoints& used_vertices() const;
   double coordinate_scale_ = 0;  // largest |coordinate|, for float rounding margins
 };

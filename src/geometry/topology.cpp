@@ -1,22 +1,37 @@
 #include "geometry/topology.h"
 
 #include <algorithm>
-#include <unordered_map>
 
 namespace facerig::geometry {
 
 namespace {
-std::uint64_t edge_key(int u, int v) {
-  return (std::uint64_t(std::uint32_t(std::min(u, v))) << 32) | std::uint32_t(std::max(u, v));
-}
-
-std::unordered_map<std::uint64_t, int> edge_counts(const Eigen::MatrixXi& F) {
-  std::unordered_map<std::uint64_t, int> count;
-  count.reserve(std::size_t(F.rows()) * 2);
+// How many triangles hold each triangle's sides: #F by 3 counts, side i opposite corner i.
+// Each undirected edge is filed under its smaller vertex (a counting sort into rows), so a count
+// is a scan of one vertex's few entries: linear in #F, where a hash map of 3 #F keys cost about
+// 30 ms on a 120k-triangle scan (a fifth of a tracked subject's time, measured with perf).
+std::vector<std::array<std::uint8_t, 3>> side_counts(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
+  const std::size_t nv = std::size_t(n_vertices);
+  std::vector<int> start(nv + 1, 0);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int i = 0; i < 3; ++i) ++count[edge_key(F(f, (i + 1) % 3), F(f, (i + 2) % 3))];
+    for (int i = 0; i < 3; ++i) ++start[std::size_t(std::min(F(f, (i + 1) % 3), F(f, (i + 2) % 3))) + 1];
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<int> other(std::size_t(start[nv])), fill(start.begin(), start.end() - 1);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int u = F(f, (i + 1) % 3), v = F(f, (i + 2) % 3);
+      other[std::size_t(fill[std::size_t(std::min(u, v))]++)] = std::max(u, v);
+    }
+  std::vector<std::array<std::uint8_t, 3>> count(std::size_t(F.rows()));
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int u = F(f, (i + 1) % 3), v = F(f, (i + 2) % 3), lo = std::min(u, v), hi = std::max(u, v);
+      const auto b = other.begin() + start[std::size_t(lo)], e = other.begin() + start[std::size_t(lo) + 1];
+      count[std::size_t(f)][std::size_t(i)] = std::uint8_t(std::min<std::ptrdiff_t>(std::count(b, e, hi), 255));
+    }
   return count;
 }
+
+Eigen::Index vertex_bound(const Eigen::MatrixXi& F) { return F.size() ? Eigen::Index(F.maxCoeff()) + 1 : 0; }
 }  // namespace
 
 std::vector<std::vector<int>> vertex_rings(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
@@ -32,35 +47,38 @@ std::vector<std::vector<int>> vertex_rings(const Eigen::MatrixXi& F, Eigen::Inde
 
 Borders find_borders(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
   Borders b{std::vector<std::uint8_t>(std::size_t(F.rows()), 0), std::vector<bool>(std::size_t(n_vertices), false)};
-  auto count = edge_counts(F);
+  const auto count = side_counts(F, std::max(n_vertices, vertex_bound(F)));
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int i = 0; i < 3; ++i) {
-      const int u = F(f, (i + 1) % 3), v = F(f, (i + 2) % 3);
-      if (count[edge_key(u, v)] != 1) continue;
+      if (count[std::size_t(f)][std::size_t(i)] != 1) continue;
       b.edge[std::size_t(f)] |= std::uint8_t(1u << i);
-      b.vertex[std::size_t(u)] = b.vertex[std::size_t(v)] = true;
+      b.vertex[std::size_t(F(f, (i + 1) % 3))] = b.vertex[std::size_t(F(f, (i + 2) % 3))] = true;
     }
   return b;
 }
 
-std::vector<bool> faces_touching_border(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
-  const std::vector<bool> border_vertex = find_borders(F, n_vertices).vertex;
+std::vector<bool> faces_touching_border(const Eigen::MatrixXi& F, const Borders& borders) {
   std::vector<bool> out(static_cast<std::size_t>(F.rows()), false);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
-    out[std::size_t(f)] = border_vertex[std::size_t(F(f, 0))] || border_vertex[std::size_t(F(f, 1))] ||
-                          border_vertex[std::size_t(F(f, 2))];
+    out[std::size_t(f)] = borders.vertex[std::size_t(F(f, 0))] || borders.vertex[std::size_t(F(f, 1))] ||
+                          borders.vertex[std::size_t(F(f, 2))];
   return out;
 }
 
-std::vector<std::array<int, 2>> border_edges(const Eigen::MatrixXi& F) {
-  auto count = edge_counts(F);
+std::vector<bool> faces_touching_border(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
+  return faces_touching_border(F, find_borders(F, n_vertices));
+}
+
+std::vector<std::array<int, 2>> border_edges(const Eigen::MatrixXi& F, const Borders& borders) {
   std::vector<std::array<int, 2>> edges;
   for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int i = 0; i < 3; ++i) {
-      const int u = F(f, (i + 1) % 3), v = F(f, (i + 2) % 3);
-      if (count[edge_key(u, v)] == 1) edges.push_back({u, v});
-    }
+    for (int i = 0; i < 3; ++i)
+      if (borders.edge[std::size_t(f)] >> i & 1u) edges.push_back({F(f, (i + 1) % 3), F(f, (i + 2) % 3)});
   return edges;
+}
+
+std::vector<std::array<int, 2>> border_edges(const Eigen::MatrixXi& F) {
+  return border_edges(F, find_borders(F, vertex_bound(F)));
 }
 
 }  // namespace facerig::geometry

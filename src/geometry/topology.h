@@ -36,6 +36,8 @@ Borders find_borders(const Eigen::MatrixXi& F, Eigen::Index n_vertices);
 ///   n_vertices  #V
 /// Returns #F flags.
 std::vector<bool> faces_touching_border(const Eigen::MatrixXi& F, Eigen::Index n_vertices);
+/// The same from borders already found (a scan's, kept by its MeshQuery::borders()).
+std::vector<bool> faces_touching_border(const Eigen::MatrixXi& F, const Borders& borders);
 
 /// The border edges as vertex pairs, each once, in triangle order.
 ///
@@ -43,6 +45,8 @@ std::vector<bool> faces_touching_border(const Eigen::MatrixXi& F, Eigen::Index n
 ///   F  #F by 3 vertex ids
 /// Returns #E pairs {u, v}, u -> v as the one triangle holding the edge winds it.
 std::vector<std::array<int, 2>> border_edges(const Eigen::MatrixXi& F);
+/// The same from borders already found by find_borders(F, ...).
+std::vector<std::array<int, 2>> border_edges(const Eigen::MatrixXi& F, const Borders& borders);
 
 }  // namespace facerig::geometry
 

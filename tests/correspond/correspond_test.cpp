@@ -209,7 +209,7 @@ TEST(LandmarkRepair, ContourPointsClickedOnTheScanEdgeArePredictedFromTheNeutral
   const geometry::MeshQuery q(joy.mesh.V, joy.mesh.F);
   // Given landmarks well inside the scan are left alone.
   landmarks::Landmarks untouched = joy.landmarks;
-  EXPECT_TRUE(correspond::repair_edge_landmarks(neutral.landmarks, untouched, joy.mesh, q).replaced.empty());
+  EXPECT_TRUE(correspond::repair_edge_landmarks(neutral.landmarks, untouched, q).replaced.empty());
   EXPECT_TRUE(untouched.P == joy.landmarks.P);
   // Move contour_l2 onto the scan's edge, as an annotator would where the scanner saw nothing.
   const int k = landmarks::index_of("contour_l2");
@@ -218,7 +218,7 @@ TEST(LandmarkRepair, ContourPointsClickedOnTheScanEdgeArePredictedFromTheNeutral
   landmarks::Landmarks clicked = joy.landmarks;
   clicked.P.row(k) = joy.mesh.V.row(edge_vertex);
   const double before = (clicked.P.row(k) - truth.P.row(k)).norm();
-  const auto fix = correspond::repair_edge_landmarks(neutral.landmarks, clicked, joy.mesh, q);
+  const auto fix = correspond::repair_edge_landmarks(neutral.landmarks, clicked, q);
   ASSERT_EQ(fix.replaced.size(), 1u);
   EXPECT_EQ(fix.replaced[0], k);
   const double after = (clicked.P.row(k) - truth.P.row(k)).norm();
