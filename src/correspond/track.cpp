@@ -27,6 +27,33 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+// Conjugate gradients on A x = b (A symmetric positive definite, both triangles stored) from x,
+// preconditioned by the factorization M of a nearby matrix. True when |b - A x| <= tol |b| within
+// max_steps; x is then the answer, else untouched.
+bool preconditioned_cg(const Eigen::SparseMatrix<double>& A, const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>& M,
+                       const Eigen::VectorXd& b, Eigen::VectorXd& x_io, double tol, int max_steps) {
+  const double stop = tol * b.norm();
+  Eigen::VectorXd x = x_io, r = b - A * x;
+  if (r.norm() <= stop) return true;
+  Eigen::VectorXd z = M.solve(r), p = z;
+  double rz = r.dot(z);
+  for (int k = 0; k < max_steps; ++k) {
+    const Eigen::VectorXd Ap = A * p;
+    const double alpha = rz / p.dot(Ap);
+    x += alpha * p;
+    r -= alpha * Ap;
+    if (r.norm() <= stop) {
+      x_io = x;
+      return true;
+    }
+    z = M.solve(r);
+    const double rz_next = r.dot(z);
+    p = z + (rz_next / rz) * p;
+    rz = rz_next;
+  }
+  return false;
+}
+
 }  // namespace
 
 TrackPrecomputation track_precomputation(const Eigen::MatrixXd& P0, const Eigen::MatrixXi& F, const std::string& steps,
@@ -398,6 +425,7 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   };
   double match_ms = 0, solve_ms = 0;
   bool analysed = false;
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(3 * nodes);
   for (double lambda : o.stiffness) {
     for (int it = 0; it < o.iterations_per_stiffness; ++it) {
       auto tp = Clock::now();
@@ -406,12 +434,22 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
       tp = Clock::now();
       Eigen::VectorXd g;
       assemble(lambda, g);
+      g += arap_rhs();  // the rotations of the last solve
+      // Later iterations at one stiffness change the matrix only through the matches: the first
+      // one's factorization preconditions conjugate gradients, from the last answer, in place of a
+      // new factorization (a few steps to 1e-10; a factorization was a quarter of the time).
+      if (it > 0 && o.reuse_factorization && preconditioned_cg(H, solver, g, d, 1e-10, 30)) {
+        D = d.reshaped(3, nodes).transpose();
+        X = X0 + pre.S * D;
+        solve_ms += ms_since(tp);
+        continue;
+      }
       if (!analysed) solver.analyzePattern(H), analysed = true;
       solver.factorize(H);
       if (solver.info() != Eigen::Success)
         throw Error(source + ": the tracking system could not be solved (is the neutral's mesh degenerate?)");
-      const Eigen::VectorXd d = solver.solve(g + arap_rhs());  // the rotations of the last solve
-      for (Eigen::Index k = 0; k < nodes; ++k) D.row(k) = d.segment<3>(3 * k).transpose();
+      d = solver.solve(g);
+      D = d.reshaped(3, nodes).transpose();
       X = X0 + pre.S * D;
       solve_ms += ms_since(tp);
     }

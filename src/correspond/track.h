@@ -45,6 +45,7 @@ struct TrackOptions {
   // sixth, 3, gave 0.953.)
   std::vector<double> stiffness = {1000, 300, 100, 30, 10};
   int iterations_per_stiffness = 2;  // closest points found anew each time (Gauss-Newton)
+  bool reuse_factorization = true;   // later iterations by conjugate gradients on the first's factors
   double landmark_weight = 200;      // mu of a landmark well inside the scan, at the first stiffness
   double landmark_decay = 1;         // mu follows (lambda / first lambda)^decay down the schedule...
   // ... except, with this on, for the landmarks on open skin (landmarks::on_open_skin: brows,
