@@ -108,7 +108,7 @@ file(GLOB FACERIG_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cp
 add_executable(facerig_cli ${FACERIG_APP_SOURCES})
 set_target_properties(facerig_cli PROPERTIES OUTPUT_NAME facerig)
 target_compile_options(facerig_cli PRIVATE ${FACERIG_WARNINGS})
-target_link_libraries(facerig_cli PRIVATE facerig CLI11::CLI11 PkgConfig::HTTPLIB)
+target_link_libraries(facerig_cli PRIVATE facerig CLI11::CLI11 PkgConfig::HTTPLIB TBB::tbb)
 # The studio finds its page and three.js in the checkout unless told otherwise.
 target_compile_definitions(facerig_cli PRIVATE FACERIG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 

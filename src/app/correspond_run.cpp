@@ -1,7 +1,9 @@
 #include "app/correspond_run.h"
 
-#include <chrono>
 #include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
 
 #include "app/progress.h"
 #include "rig/build.h"
@@ -50,11 +52,20 @@ SubjectRun correspond_subject(const io::Subject& s, const std::string& steps, co
   opt.method = method;
   auto results = correspond::correspond_subject(s, opt, trust_landmarks,
                                                 progress.callback());
-  for (auto& c : results) {
-    for (const auto& w : c.result.warnings) spdlog::warn("{}", w);
+  // The captures' files written side by side (each on its own, atomically; a serial loop was
+  // 180 ms of one core at the end of a 7-capture subject), then reported in capture order.
+  std::vector<std::vector<fs::path>> written_by(results.size());
+  std::vector<double> write_ms_by(results.size());
+  tbb::parallel_for(std::size_t(0), results.size(), [&](std::size_t i) {
     const auto t = std::chrono::steady_clock::now();
-    const auto written = io::write_mesh(out / (c.name + "." + format), c.result.mesh);
-    const double write_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+    written_by[i] = io::write_mesh(out / (results[i].name + "." + format), results[i].result.mesh);
+    write_ms_by[i] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+  });
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    auto& c = results[i];
+    for (const auto& w : c.result.warnings) spdlog::warn("{}", w);
+    const auto& written = written_by[i];
+    const double write_ms = write_ms_by[i];
     auto j = correspond_report(c.result);
     j["scan"] = s.find(c.name)->mesh.string();
     nlohmann::ordered_json repaired = nlohmann::ordered_json::object();
