@@ -4,7 +4,8 @@
 //
 // Why both: expressions move the face's "stable" region too (raised brows drag the forehead and
 // temples), so the face alone left 1.2-1.7 mm of motion error in fear and surprise on sim-dev's
-// ICT people (1.10 mm mean over its 27 shapes; 0.86 with the skull's skin). The skull's skin
+// ICT people (1.10 mm mean over its 27 shapes; 0.86 with the skull's skin at weight 30, 0.79 at
+// 150, where ICT's joys, whose truth moves the skull itself, lose 0.2-0.6 mm). The skull's skin
 // alone is nearly a sphere: its information has two strong directions and four weak ones (a
 // turn about the head's centre slides it over itself), so the face decides those.
 // Measured in docs/correspondence.md (rig table). h below is landmarks::face_size (nose bridge
@@ -25,7 +26,7 @@ struct HeadMotionOptions {
   double away_from_face = 0.18;  // × h: a neutral scan point this far from every face vertex is over the skull
   int min_points = 300;          // fewer such points (a scan of the face alone): the face's stable region only
   int max_points = 4000;         // the skull points used, an even subsample of those found
-  double skull_weight = 30;      // a skull point's point-to-plane weight against a face vertex's (face weights 1)
+  double skull_weight = 150;     // a skull point's point-to-plane weight against a face vertex's (face weights 1)
   double reach = 0.045;          // × h: a skull point matches scan skin no farther than this
   double min_sigma = 0.0025;     // × h: floor of the robust scale of the skull residuals
   int max_iterations = 30;
