@@ -326,8 +326,8 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
   Eigen::MatrixXd foot = Eigen::MatrixXd::Zero(n, 3), normal = Eigen::MatrixXd::Zero(n, 3);
   // Each vertex's closest point last time bounds this time's search: the old point is at most
-  // its old distance plus the vertex's move away, so the search starts tight (the same answers;
-  // the unbounded start searched every triangle within the reach and cost a third of the solve).
+  // its old distance plus the vertex's move away, so the search starts tight (the same answers,
+  // sooner: Embree prunes by the radius, which started at the whole reach, 0.04 h, every round).
   Eigen::VectorXd found_at = Eigen::VectorXd::Constant(n, reach);  // last distance, or the reach
   Eigen::MatrixXd found_from = X;
   auto find_matches = [&] {
