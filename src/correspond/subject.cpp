@@ -88,7 +88,7 @@ std::vector<CaptureResult> correspond_subject(const io::Subject& s, const Corres
     auto& r = out[0].result;
     const geometry::MeshQuery& q = *neutral_capture.surface;
     const double h = landmarks::face_size(neutral_capture.landmarks);
-    const std::vector<bool> seen = seen_by_scan(r.mesh.V, neutral_capture.mesh, q, 1e-4 * h);
+    const std::vector<bool> seen = seen_by_scan(r.mesh.V, q, 1e-4 * h);
     out[0].track.unseen = fill_unseen(r.mesh.V, r.mesh.F, seen);
     if (r.mesh.has_per_vertex_uv()) fill_unseen(r.mesh.TC, r.mesh.F, seen);  // the colour camera saw most shadows
     std::vector<double> dist(static_cast<std::size_t>(r.mesh.V.rows()), 0.0);

@@ -228,8 +228,7 @@ int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<
   return unknowns;
 }
 
-std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const geometry::MeshQuery& query,
-                               double tolerance) {
+std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const geometry::MeshQuery& query, double tolerance) {
   // A point on the rim itself (on a border edge or at a border vertex) is where a vertex the
   // scan did not see collapses; one inside a triangle that touches the border is still skin.
   const geometry::Borders& rim = query.borders();
@@ -240,7 +239,7 @@ std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const
     if (zeros >= 2) {
       Eigen::Index k = 0;
       p.bary.maxCoeff(&k);
-      return bool(rim.vertex[std::size_t(scan.F(p.face, int(k)))]);
+      return bool(rim.vertex[std::size_t(query.F()(p.face, int(k)))]);
     }
     return zeros == 1 && (rim.edge[std::size_t(p.face)] >> last & 1u) != 0;
   };
@@ -358,7 +357,6 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
   const Eigen::Index n_edges = pre.node_edges.rows();
   Eigen::MatrixXd rest(n_edges, 3);  // the edges at rest: the neutral's, turned with the head
   for (Eigen::Index e = 0; e < n_edges; ++e) rest.row(e) = X0.row(pre.node_edges(e, 0)) - X0.row(pre.node_edges(e, 1));
-  std::vector<Eigen::Matrix3d> node_R(static_cast<std::size_t>(nodes));
   auto arap_rhs = [&] {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * nodes);
     if (!(o.arap_weight > 0)) return g;
@@ -370,6 +368,7 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
       const Eigen::Matrix3d c = pre.edge_weight[e] * e0 * (e0 + (D.row(a) - D.row(b)).transpose()).transpose();
       cov[std::size_t(a)] += c, cov[std::size_t(b)] += c;
     }
+    std::vector<Eigen::Matrix3d> node_R(static_cast<std::size_t>(nodes));
     for (Eigen::Index i = 0; i < nodes; ++i) node_R[std::size_t(i)] = align::kabsch_rotation(cov[std::size_t(i)]);
     for (Eigen::Index e = 0; e < n_edges; ++e) {
       const int a = pre.node_edges(e, 0), b = pre.node_edges(e, 1);
@@ -438,17 +437,13 @@ CorrespondResult track(const TrackPrecomputation& pre, const Mesh& scan, const g
       // Later iterations at one stiffness change the matrix only through the matches: the first
       // one's factorization preconditions conjugate gradients, from the last answer, in place of a
       // new factorization (a few steps to 1e-10; a factorization was a quarter of the time).
-      if (it > 0 && o.reuse_factorization && preconditioned_cg(H, solver, g, d, 1e-10, 30)) {
-        D = d.reshaped(3, nodes).transpose();
-        X = X0 + pre.S * D;
-        solve_ms += ms_since(tp);
-        continue;
+      if (!(it > 0 && o.reuse_factorization && preconditioned_cg(H, solver, g, d, 1e-10, 30))) {
+        if (!analysed) solver.analyzePattern(H), analysed = true;
+        solver.factorize(H);
+        if (solver.info() != Eigen::Success)
+          throw Error(source + ": the tracking system could not be solved (is the neutral's mesh degenerate?)");
+        d = solver.solve(g);
       }
-      if (!analysed) solver.analyzePattern(H), analysed = true;
-      solver.factorize(H);
-      if (solver.info() != Eigen::Success)
-        throw Error(source + ": the tracking system could not be solved (is the neutral's mesh degenerate?)");
-      d = solver.solve(g);
       D = d.reshaped(3, nodes).transpose();
       X = X0 + pre.S * D;
       solve_ms += ms_since(tp);

@@ -128,8 +128,7 @@ int fill_unseen(Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<
 /// Which vertices of a correspondence (V #V by 3) the scan sees: those on it (within `tolerance`)
 /// and not on its rim (a border edge or vertex, where the projection collapses what it did not
 /// see). The first 48 (the landmarks) count as seen.
-std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const Mesh& scan, const geometry::MeshQuery& scan_query,
-                               double tolerance);
+std::vector<bool> seen_by_scan(const Eigen::MatrixXd& V, const geometry::MeshQuery& scan_query, double tolerance);
 
 /// Distance of each landmark to the scan's border (its holes and the edge of what it saw; the
 /// query's borders()); infinity for a scan without border. #48.

@@ -7,8 +7,8 @@ namespace facerig::geometry {
 namespace {
 // How many triangles hold each triangle's sides: #F by 3 counts, side i opposite corner i.
 // Each undirected edge is filed under its smaller vertex (a counting sort into rows), so a count
-// is a scan of one vertex's few entries: linear in #F, where a hash map of 3 #F keys cost about
-// 30 ms on a 120k-triangle scan (a fifth of a tracked subject's time, measured with perf).
+// is a scan of one vertex's few entries: linear in #F. A hash map of 3 #F keys was a fifth of a
+// tracked subject's CPU time (`perf record` of correspond --subject, about 25 calls on 75k-vertex scans).
 std::vector<std::array<std::uint8_t, 3>> side_counts(const Eigen::MatrixXi& F, Eigen::Index n_vertices) {
   const std::size_t nv = std::size_t(n_vertices);
   std::vector<int> start(nv + 1, 0);
